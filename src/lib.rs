@@ -1,0 +1,10 @@
+#![cfg_attr(not(test), no_std)]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+//! crate docs placeholder
+
+pub mod error;
+pub mod scalar;
+
+pub use error::Error;
+pub use scalar::Real;
