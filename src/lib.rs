@@ -4,7 +4,9 @@
 //! crate docs placeholder
 
 pub mod error;
+pub mod integrate;
 pub mod scalar;
+pub mod so3;
 
 pub use error::Error;
 pub use scalar::Real;

@@ -1,0 +1,68 @@
+//! The exponential increment `Rexp(ω, Δt) = expm(−[ω×]Δt)` and the forward (Euler) step.
+
+use super::{skew, Matrix3, Vector3};
+use crate::Real;
+
+/// The coefficients `(A, B)` of `Rexp = I − A [v×] + B [v×]²` with `v = ωΔt`, `θ = |v|`:
+/// `A = sin θ / θ`, `B = (1 − cos θ)/θ²`.
+///
+/// Half-angle form, `x = θ/2`, `s = sin x / x`, `c = cos x`: `A = s·c`, `B = s²/2` — no
+/// `1 − cos θ` cancellation anywhere. For `x² ≤ T::SERIES_X2_LIMIT` the degree-8 Taylor series of
+/// `s` and `c` are used (truncation `< x¹⁰/10! <` half the type's resolution), so the per-sample
+/// path has no trigonometry and no square root; above it, `θ = sqrt(θ²)` and [`Real::sin_cos`].
+///
+/// `θ²` is formed from `v = ωΔt` (not from `|ω|²`, which overflows 32-bit fixed point above
+/// 11 rad/s). In fixed point `θ²` underflows only where `θ²/6` is itself below one LSB, so the
+/// series' correction terms lose nothing the type could represent.
+pub fn rexp_coefficients<T: Real>(v: &Vector3<T>) -> (T, T) {
+    let th2 = v.x * v.x + v.y * v.y + v.z * v.z;
+    let x2 = th2 * T::HALF * T::HALF;
+    let one = T::one();
+    let (s, c) = if x2 <= T::SERIES_X2_LIMIT {
+        // sin x / x = 1 − x²/6 (1 − x²/20 (1 − x²/42 (1 − x²/72)))
+        let s = one
+            - x2 * T::from_f64(1.0 / 6.0)
+                * (one
+                    - x2 * T::from_f64(1.0 / 20.0)
+                        * (one
+                            - x2 * T::from_f64(1.0 / 42.0) * (one - x2 * T::from_f64(1.0 / 72.0))));
+        // cos x = 1 − x²/2 (1 − x²/12 (1 − x²/30 (1 − x²/56)))
+        let c = one
+            - x2 * T::HALF
+                * (one
+                    - x2 * T::from_f64(1.0 / 12.0)
+                        * (one
+                            - x2 * T::from_f64(1.0 / 30.0) * (one - x2 * T::from_f64(1.0 / 56.0))));
+        (s, c)
+    } else {
+        let x = th2.sqrt() * T::HALF;
+        let (sx, cx) = x.sin_cos();
+        (sx / x, cx)
+    };
+    (s * c, s * s * T::HALF)
+}
+
+/// `Rexp(ω, Δt) = expm(−[ω×]Δt) = I − (sin θ/θ)[v×] + ((1 − cos θ)/θ²)[v×]²`, `v = ωΔt`,
+/// `θ = |ω|Δt`: the exact increment for a constant body rate, `R⁺ = Rexp(ω, Δt) R⁻`.
+///
+/// See [`rexp_coefficients`] for the evaluation (half-angle form, per-type series threshold).
+///
+/// ```
+/// use attitude::so3::{c3, rexp, Vector3};
+/// // 0.5 rad about body z equals the elementary rotation C3(0.5)
+/// let r = rexp(&Vector3::new(0.0, 0.0, 0.25), 2.0f64);
+/// assert!((r - c3(0.5f64)).abs().max() < 1e-15);
+/// ```
+pub fn rexp<T: Real>(omega: &Vector3<T>, dt: T) -> Matrix3<T> {
+    let v = omega * dt;
+    let (a, b) = rexp_coefficients(&v);
+    let k = skew(&v);
+    let k2 = k * k;
+    Matrix3::identity() - k * a + k2 * b
+}
+
+/// The forward (Euler) step `R⁺ = R⁻ − [ω×] R⁻ Δt`: first order, it inflates `R` by
+/// `sqrt(1 + θ²)` in the plane normal to `ω` on every step.
+pub fn forward_step<T: Real>(r: &Matrix3<T>, omega: &Vector3<T>, dt: T) -> Matrix3<T> {
+    r - skew(&(omega * dt)) * r
+}
