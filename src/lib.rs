@@ -1,6 +1,8 @@
 #![cfg_attr(not(test), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// `!(x > 0)` is deliberate throughout: it is true for NaN, which is what input checks need.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 //! crate docs placeholder
 
 pub mod error;

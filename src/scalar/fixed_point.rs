@@ -138,7 +138,7 @@ macro_rules! fixed_real {
         impl<F: $leq> PartialOrd for $name<F> {
             #[inline]
             fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-                Some(self.to_bits().cmp(&other.to_bits()))
+                Some(self.cmp(other))
             }
         }
         impl<F: $leq> Ord for $name<F> {
