@@ -6,9 +6,12 @@
 //! crate docs placeholder
 
 pub mod error;
+pub mod filter;
 pub mod integrate;
+pub mod report;
 pub mod scalar;
 pub mod so3;
+pub mod wahba;
 
 pub use error::Error;
 pub use scalar::Real;
