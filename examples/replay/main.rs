@@ -25,7 +25,7 @@ mod replay_core;
 
 use replay_core::{run, Frame, Options, Preset, ScalarKind};
 use std::fs::File;
-use std::io::{self, BufRead, BufReader, BufWriter, Read, Write};
+use std::io::{self, BufRead, BufWriter, Read, Write};
 use std::process::ExitCode;
 
 const USAGE: &str = "usage: replay [--scalar f64|f32|i8f24|i16f16|i16f48] [--preset course] [--no-mag] [--euler] [--frame ned|enu] [--max-gap S] [--out FILE] FILE.csv[.gz]";

@@ -369,6 +369,21 @@ impl<R: BufRead> Rows<R> {
     }
 }
 
+/// Wraps a byte source in a line reader, decompressing it when it starts with the gzip magic
+/// bytes `1f 8b` (so `.csv.gz` works whatever the file is called).
+///
+/// # Errors
+/// An I/O error while peeking at the first bytes.
+pub fn open_reader<'a, R: io::Read + 'a>(raw: R) -> io::Result<Box<dyn BufRead + 'a>> {
+    let mut r = io::BufReader::new(raw);
+    let magic = r.fill_buf()?;
+    if magic.len() >= 2 && magic[0] == 0x1f && magic[1] == 0x8b {
+        Ok(Box::new(io::BufReader::new(flate2::bufread::MultiGzDecoder::new(r))))
+    } else {
+        Ok(Box::new(r))
+    }
+}
+
 /// Converts to the scalar type; `None` for NaN, infinities and out-of-range values.
 fn to_t<T: Real>(v: [f64; 3]) -> Option<Vector3<T>> {
     Some(Vector3::new(
