@@ -32,8 +32,13 @@ fn run_course<T: Real>() -> Run {
         run.bias_dps
             .push([0, 1, 2].map(|k| f.bias()[k].to_f64().to_degrees()));
         run.dcm.push(f.dcm().map(|e| e.to_f64()));
-        f.update(vec3(s.gyro), vec3(s.acc), Some(vec3(s.mag)), T::from_f64(DT))
-            .unwrap_or_else(|e| panic!("{}: update rejected: {e}", T::NAME));
+        f.update(
+            vec3(s.gyro),
+            vec3(s.acc),
+            Some(vec3(s.mag)),
+            T::from_f64(DT),
+        )
+        .unwrap_or_else(|e| panic!("{}: update rejected: {e}", T::NAME));
     }
     run
 }
@@ -109,18 +114,27 @@ fn course_preset_f64_reproduces_file_e() {
     assert!(d.euler_deg <= 1e-9, "{}", d.euler_deg);
     assert!(d.bias_dps <= 1e-10, "{}", d.bias_dps);
     // E: max orthonormality error 1.384e-14 (no renormalisation); ours is the same order.
-    let e_orth = (0..e.rows.len()).map(|i| e.get(i, "orth_err_frob")).fold(0.0, f64::max);
+    let e_orth = (0..e.rows.len())
+        .map(|i| e.get(i, "orth_err_frob"))
+        .fold(0.0, f64::max);
     assert!((e_orth - 1.384e-14).abs() < 1e-17);
     assert!(d.orth <= 4.0 * e_orth, "{}", d.orth);
 
     // statistics after 15 s: the printed figures (4 decimals) ...
     let (mean, std) = stats(&run, &truth);
     for k in 0..3 {
-        assert!((mean[k] - MEAN_DEG[k]).abs() <= 5e-5, "mean {k}: {}", mean[k]);
+        assert!(
+            (mean[k] - MEAN_DEG[k]).abs() <= 5e-5,
+            "mean {k}: {}",
+            mean[k]
+        );
         assert!((std[k] - STD_DEG[k]).abs() <= 5e-5, "std {k}: {}", std[k]);
     }
     // ... and the same statistics computed from E's own error columns, to 1e-9 deg
-    for (k, name) in ["yaw_err_deg", "pitch_err_deg", "roll_err_deg"].iter().enumerate() {
+    for (k, name) in ["yaw_err_deg", "pitch_err_deg", "roll_err_deg"]
+        .iter()
+        .enumerate()
+    {
         let col: Vec<f64> = (751..e.rows.len()).map(|i| e.get(i, name)).collect();
         let (m, s) = mean_std(&col);
         assert!((m - mean[k]).abs() <= 1e-9 && (s - std[k]).abs() <= 1e-9);
@@ -128,7 +142,11 @@ fn course_preset_f64_reproduces_file_e() {
     // final bias (the last row, before its update)
     let last = run.bias_dps.last().unwrap();
     for k in 0..3 {
-        assert!((last[k] - FINAL_BIAS_DPS[k]).abs() <= 5e-5, "bias {k}: {}", last[k]);
+        assert!(
+            (last[k] - FINAL_BIAS_DPS[k]).abs() <= 5e-5,
+            "bias {k}: {}",
+            last[k]
+        );
     }
 }
 
@@ -182,12 +200,27 @@ fn check_type<T: Real>(b: &Bounds) {
         mean,
         std
     );
-    assert!(d.euler_deg <= b.euler_deg, "{}: Euler {}", T::NAME, d.euler_deg);
+    assert!(
+        d.euler_deg <= b.euler_deg,
+        "{}: Euler {}",
+        T::NAME,
+        d.euler_deg
+    );
     assert!(d.bias_dps <= b.bias_dps, "{}: bias {}", T::NAME, d.bias_dps);
-    assert!(d.angle_vs_f64_deg <= b.angle_vs_f64_deg, "{}: angle {}", T::NAME, d.angle_vs_f64_deg);
+    assert!(
+        d.angle_vs_f64_deg <= b.angle_vs_f64_deg,
+        "{}: angle {}",
+        T::NAME,
+        d.angle_vs_f64_deg
+    );
     assert!(d.orth <= b.orth, "{}: orthonormality {}", T::NAME, d.orth);
     assert!(stats_dev <= b.stats_deg, "{}: stats {}", T::NAME, stats_dev);
-    assert!(late.euler_deg <= b.late_euler_deg, "{}: Euler t > 15 s {}", T::NAME, late.euler_deg);
+    assert!(
+        late.euler_deg <= b.late_euler_deg,
+        "{}: Euler t > 15 s {}",
+        T::NAME,
+        late.euler_deg
+    );
     assert!(
         late.angle_vs_f64_deg <= b.late_angle_vs_f64_deg,
         "{}: angle t > 15 s {}",
@@ -270,5 +303,8 @@ fn course_preset_is_accepted_by_every_type() {
     assert!(ComplementaryFilter::<I16F16, Exponential>::course().is_ok());
     assert!(ComplementaryFilter::<I16F48, Exponential>::course().is_ok());
     let c = Config::<f64>::course();
-    assert_eq!((c.kp_acc, c.ki_acc, c.kp_mag, c.ki_mag), (10.0, 1.0, 10.0, 1.0));
+    assert_eq!(
+        (c.kp_acc, c.ki_acc, c.kp_mag, c.ki_mag),
+        (10.0, 1.0, 10.0, 1.0)
+    );
 }

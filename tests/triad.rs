@@ -91,7 +91,9 @@ fn noise_free_triad_is_exact_and_matches_its_anchor() {
             max_anchor = max_anchor.max(d);
         }
     }
-    println!("noise-free TRIAD: max ||R - R_true||_F {max_err:.3e}, anchor mismatch {max_anchor:.3e}");
+    println!(
+        "noise-free TRIAD: max ||R - R_true||_F {max_err:.3e}, anchor mismatch {max_anchor:.3e}"
+    );
     // The true DCM comes from the logged Euler angles (%.17g, within 1.1e-12 deg = 2e-14 rad of
     // the generator): the bound 1e-13 of the issue holds with that reference.
     assert!(max_err <= 1e-13, "{max_err}");
@@ -110,7 +112,11 @@ fn anchor_exact<T: Real>(ulps: f64) {
         let d = (r * h - m).map(|e| e.to_f64().abs()).max();
         worst = worst.max(d);
     }
-    println!("{}: anchor mismatch {worst:.3e} ({:.1} LSB)", T::NAME, worst / T::EPSILON_F64);
+    println!(
+        "{}: anchor mismatch {worst:.3e} ({:.1} LSB)",
+        T::NAME,
+        worst / T::EPSILON_F64
+    );
     assert!(worst <= ulps * T::EPSILON_F64, "{}: {worst}", T::NAME);
 }
 
@@ -135,9 +141,15 @@ fn degenerate_inputs_give_errors_not_nan() {
         assert_eq!(triad(&p(z, g), &p(h, h), anchor), Err(Error::ZeroVector));
         assert_eq!(triad(&p(g, g), &p(h, z), anchor), Err(Error::ZeroVector));
         // parallel and anti-parallel, in the body or in the reference frame
-        assert_eq!(triad(&ok, &p(g * 3.0, h), anchor), Err(Error::ParallelVectors));
+        assert_eq!(
+            triad(&ok, &p(g * 3.0, h), anchor),
+            Err(Error::ParallelVectors)
+        );
         assert_eq!(triad(&ok, &p(-g, h), anchor), Err(Error::ParallelVectors));
-        assert_eq!(triad(&ok, &p(h, -g * 2.0), anchor), Err(Error::ParallelVectors));
+        assert_eq!(
+            triad(&ok, &p(h, -g * 2.0), anchor),
+            Err(Error::ParallelVectors)
+        );
         // nearly parallel: below √ε in sine
         let tiny = Vector3::new(1e-9, 0.0, 1.0);
         assert_eq!(triad(&ok, &p(tiny, h), anchor), Err(Error::ParallelVectors));
@@ -154,15 +166,25 @@ fn degenerate_inputs_give_errors_not_nan() {
     assert!(frobenius_norm(&(r.transpose() * r - Matrix3::identity())) < 1e-12);
 
     // fixed point: a saturated component is invalid input
-    let s = |x: f64, y: f64, z: f64| Vector3::new(I8F24::from_f64(x), I8F24::from_f64(y), I8F24::from_f64(z));
+    let s = |x: f64, y: f64, z: f64| {
+        Vector3::new(I8F24::from_f64(x), I8F24::from_f64(y), I8F24::from_f64(z))
+    };
     let sat = Vector3::new(I8F24::MAX, I8F24::from_f64(0.0), I8F24::from_f64(1.0));
     let gf = s(0.0, 0.0, 1.0);
     assert_eq!(
-        triad(&VectorPair::new(sat, gf), &VectorPair::new(s(0.5, 0.1, 0.85), s(0.5, 0.1, 0.85)), Anchor::First),
+        triad(
+            &VectorPair::new(sat, gf),
+            &VectorPair::new(s(0.5, 0.1, 0.85), s(0.5, 0.1, 0.85)),
+            Anchor::First
+        ),
         Err(Error::NonFinite)
     );
     assert_eq!(
-        triad(&VectorPair::new(gf, gf), &VectorPair::new(s(0.0, 0.0, 0.0), gf), Anchor::Second),
+        triad(
+            &VectorPair::new(gf, gf),
+            &VectorPair::new(s(0.0, 0.0, 0.0), gf),
+            Anchor::Second
+        ),
         Err(Error::ZeroVector)
     );
 }

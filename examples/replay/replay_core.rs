@@ -378,7 +378,9 @@ pub fn open_reader<'a, R: io::Read + 'a>(raw: R) -> io::Result<Box<dyn BufRead +
     let mut r = io::BufReader::new(raw);
     let magic = r.fill_buf()?;
     if magic.len() >= 2 && magic[0] == 0x1f && magic[1] == 0x8b {
-        Ok(Box::new(io::BufReader::new(flate2::bufread::MultiGzDecoder::new(r))))
+        Ok(Box::new(io::BufReader::new(
+            flate2::bufread::MultiGzDecoder::new(r),
+        )))
     } else {
         Ok(Box::new(r))
     }

@@ -13,7 +13,9 @@ pub struct Table {
 
 impl Table {
     pub fn load(name: &str) -> Table {
-        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name);
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data")
+            .join(name);
         let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
         let mut lines = text.lines();
         let names = lines.next().unwrap().split(',').map(String::from).collect();
@@ -24,7 +26,10 @@ impl Table {
         Table { names, rows }
     }
     pub fn col(&self, name: &str) -> usize {
-        self.names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no column {name}"))
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .unwrap_or_else(|| panic!("no column {name}"))
     }
     pub fn get(&self, row: usize, name: &str) -> f64 {
         self.rows[row][self.col(name)]
