@@ -91,15 +91,7 @@ fn open_input(path: &str) -> io::Result<Box<dyn BufRead>> {
     } else {
         Box::new(File::open(path)?)
     };
-    let mut r = BufReader::new(raw);
-    let magic = r.fill_buf()?;
-    if magic.len() >= 2 && magic[0] == 0x1f && magic[1] == 0x8b {
-        Ok(Box::new(BufReader::new(
-            flate2::bufread::MultiGzDecoder::new(r),
-        )))
-    } else {
-        Ok(Box::new(r))
-    }
+    replay_core::open_reader(raw)
 }
 
 fn main() -> ExitCode {

@@ -477,7 +477,7 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
             write_row(&mut out, s.t, &e)?;
         }
         if let Some(dt) = dt {
-            let result = if !(dt > 0.0) {
+            let result = if dt.is_nan() || dt <= 0.0 {
                 Err(Error::InvalidTimeStep)
             } else {
                 match (
