@@ -308,3 +308,62 @@ fn course_preset_is_accepted_by_every_type() {
         (10.0, 1.0, 10.0, 1.0)
     );
 }
+
+/// Renormalisation (not in the course) keeps `R` orthonormal over long runs: the course data
+/// replayed 10 times (33 300 updates) with Premerlani–Bizard every 8 updates, against the
+/// unrenormalised course preset whose orthonormality error grows with the run.
+fn orthonormality_over_long_run<T: Real>(renorm: bool) -> f64 {
+    let data = course_trajectory("C_trajectory_noise1.csv");
+    let mut c = Config::<T>::course();
+    if renorm {
+        c.renorm = attitude::integrate::RenormPolicy::every(
+            8,
+            attitude::integrate::RenormMethod::PremerlaniBizard,
+        );
+    }
+    let mut f = ComplementaryFilter::<T, Exponential>::new(c).unwrap();
+    let mut worst = 0.0f64;
+    for _ in 0..10 {
+        for s in &data {
+            f.update(
+                vec3(s.gyro),
+                vec3(s.acc),
+                Some(vec3(s.mag)),
+                T::from_f64(DT),
+            )
+            .unwrap();
+            worst = worst.max(orthonormality_error(&f.dcm().map(|e| e.to_f64())));
+        }
+    }
+    worst / T::EPSILON_F64
+}
+
+/// Measured: f32 6.9 ε with, 533 ε without; I8F24 21 LSB with, 20 497 LSB without (≈ 0.6 LSB
+/// per update: fixed-point rounding of the matrix product is biased). Bound with
+/// renormalisation: the growth between two renormalisations (8 updates × ~0.2 ε or ~0.6 LSB)
+/// plus the rounding of the renormalisation itself (a few ε), times ~2–3: 16 ε (f32), 64 LSB
+/// (I8F24).
+#[test]
+fn renormalisation_bounds_orthonormality() {
+    for (name, with, without, bound) in [
+        (
+            "f32",
+            orthonormality_over_long_run::<f32>(true),
+            orthonormality_over_long_run::<f32>(false),
+            16.0,
+        ),
+        (
+            "I8F24",
+            orthonormality_over_long_run::<I8F24>(true),
+            orthonormality_over_long_run::<I8F24>(false),
+            64.0,
+        ),
+    ] {
+        println!("{name}: max orthonormality error over 33300 updates: {with:.1} ε with renormalisation every 8, {without:.1} ε without");
+        assert!(with <= bound, "{name}: {with} ε");
+        assert!(
+            without > 4.0 * with,
+            "{name}: renormalisation made no difference"
+        );
+    }
+}
