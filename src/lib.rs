@@ -8,6 +8,7 @@
 pub mod error;
 pub mod integrate;
 pub mod scalar;
+pub mod sim;
 pub mod so3;
 
 pub use error::Error;
