@@ -19,8 +19,8 @@
 //! ```
 
 use crate::so3::{
-    forward_step, is_valid_matrix, is_valid_vector, orthogonalize, renormalize_premerlani, rexp,
-    Matrix3, Vector3,
+    exponential_step, forward_step, is_valid_matrix, is_valid_vector, orthogonalize,
+    renormalize_premerlani, Matrix3, Vector3,
 };
 use crate::{Error, Real};
 use core::fmt::Debug;
@@ -46,7 +46,8 @@ impl Integrator for ForwardEuler {
     }
 }
 
-/// Exponential integration: `R⁺ = Rexp(ω, Δt) R⁻` ([`crate::so3::rexp`]).
+/// Exponential integration: `R⁺ = Rexp(ω, Δt) R⁻` ([`crate::so3::rexp`]), evaluated as
+/// `R⁻ + (Rexp − I) R⁻` ([`crate::so3::rexp_delta`]) to keep the small part's bits.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Exponential;
 
@@ -54,7 +55,7 @@ impl Integrator for Exponential {
     const NAME: &'static str = "exponential";
     #[inline]
     fn step<T: Real>(&self, r: &Matrix3<T>, omega: &Vector3<T>, dt: T) -> Matrix3<T> {
-        rexp(omega, dt) * r
+        exponential_step(r, omega, dt)
     }
 }
 

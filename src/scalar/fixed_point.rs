@@ -333,6 +333,20 @@ macro_rules! fixed_real {
                 Self::sat($sqrt(a * a + b * b) as $wide)
             }
             #[inline]
+            fn dot3_add(c: Self, a: [Self; 3], b: [Self; 3]) -> Self {
+                let f = F::U32;
+                if f < 2 {
+                    return c + a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+                }
+                // Exact products (2F fractional bits) pre-shifted by 2 so four terms cannot
+                // overflow the wide type; the 2 dropped bits are 2^(2−2F), far below one LSB.
+                let p = |x: Self, y: Self| (x.to_bits() as $wide * y.to_bits() as $wide) >> 2;
+                let acc = ((c.to_bits() as $wide) << (f - 2)) + p(a[0], b[0]) + p(a[1], b[1]) + p(a[2], b[2]);
+                let sh = f - 2;
+                let half: $wide = if sh > 0 { 1 << (sh - 1) } else { 0 };
+                Self::sat((acc + half) >> sh)
+            }
+            #[inline]
             fn hypot3(x: Self, y: Self, z: Self) -> Self {
                 let a = x.to_bits().unsigned_abs() as $uwide;
                 let b = y.to_bits().unsigned_abs() as $uwide;

@@ -117,6 +117,14 @@ pub trait Real:
     /// `sqrt(x² + y² + z²)` without intermediate overflow or underflow.
     fn hypot3(x: Self, y: Self, z: Self) -> Self;
 
+    /// `c + a·b` for 3-vectors. Fixed point accumulates the exact products in a wide integer and
+    /// rounds **once** (matrix products and the integrators use it, so a DCM element gains one
+    /// rounding per step, not four); floats evaluate `c + a0·b0 + a1·b1 + a2·b2` left to right.
+    #[inline]
+    fn dot3_add(c: Self, a: [Self; 3], b: [Self; 3]) -> Self {
+        c + a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    }
+
     /// Sine.
     fn sin(self) -> Self {
         self.sin_cos().0

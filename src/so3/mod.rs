@@ -22,8 +22,10 @@ pub use euler::{c1, c2, c3, wrap_angle, Euler};
 pub use metrics::{determinant, frobenius_norm, orthonormality_error, rotation_angle_between};
 pub use quaternion::Quaternion;
 pub use renorm::{orthogonalize, renormalize_premerlani};
-pub use rexp::{forward_step, rexp, rexp_coefficients};
-pub use vector::{is_valid_matrix, is_valid_vector, norm, normalize, skew, vex};
+pub use rexp::{exponential_step, forward_step, rexp, rexp_coefficients, rexp_delta};
+pub use vector::{
+    is_valid_matrix, is_valid_vector, mat_mul, mat_mul_add, norm, normalize, skew, vex,
+};
 
 /// 3×3 matrix of the crate's scalar (re-export of nalgebra's type).
 pub type Matrix3<T> = nalgebra::Matrix3<T>;

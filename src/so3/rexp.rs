@@ -1,6 +1,6 @@
 //! The exponential increment `Rexp(ω, Δt) = expm(−[ω×]Δt)` and the forward (Euler) step.
 
-use super::{skew, Matrix3, Vector3};
+use super::{mat_mul_add, skew, Matrix3, Vector3};
 use crate::Real;
 
 /// The coefficients `(A, B)` of `Rexp = I − A [v×] + B [v×]²` with `v = ωΔt`, `θ = |v|`:
@@ -54,15 +54,29 @@ pub fn rexp_coefficients<T: Real>(v: &Vector3<T>) -> (T, T) {
 /// assert!((r - c3(0.5f64)).abs().max() < 1e-15);
 /// ```
 pub fn rexp<T: Real>(omega: &Vector3<T>, dt: T) -> Matrix3<T> {
+    Matrix3::identity() + rexp_delta(omega, dt)
+}
+
+/// `Rexp(ω, Δt) − I = −A[v×] + B[v×]²`, the small part of the increment.
+///
+/// The exponential step uses `R⁺ = R⁻ + (Rexp − I) R⁻` rather than `Rexp · R⁻`: the diagonal
+/// `1 − B(v_j² + v_k²)` of `Rexp` would be rounded against 1 on every step (for a constant rate
+/// coherently, so the loss grows like N·ε); added as a small correction it keeps its bits.
+pub fn rexp_delta<T: Real>(omega: &Vector3<T>, dt: T) -> Matrix3<T> {
     let v = omega * dt;
     let (a, b) = rexp_coefficients(&v);
     let k = skew(&v);
-    let k2 = k * k;
-    Matrix3::identity() - k * a + k2 * b
+    k * k * b - k * a
 }
 
 /// The forward (Euler) step `R⁺ = R⁻ − [ω×] R⁻ Δt`: first order, it inflates `R` by
 /// `sqrt(1 + θ²)` in the plane normal to `ω` on every step.
 pub fn forward_step<T: Real>(r: &Matrix3<T>, omega: &Vector3<T>, dt: T) -> Matrix3<T> {
-    r - skew(&(omega * dt)) * r
+    mat_mul_add(r, &(-skew(&(omega * dt))), r)
+}
+
+/// The exponential step `R⁺ = R⁻ + (Rexp(ω, Δt) − I) R⁻` (see [`rexp_delta`]), one rounding per
+/// element in fixed point ([`mat_mul_add`]).
+pub fn exponential_step<T: Real>(r: &Matrix3<T>, omega: &Vector3<T>, dt: T) -> Matrix3<T> {
+    mat_mul_add(r, &rexp_delta(omega, dt), r)
 }

@@ -73,3 +73,21 @@ pub fn normalize<T: Real>(v: &Vector3<T>) -> Result<Vector3<T>, Error> {
     }
     Ok(u)
 }
+
+/// `C + A·B` with each element formed by [`Real::dot3_add`] (one rounding per element in fixed
+/// point).
+pub fn mat_mul_add<T: Real>(c: &Matrix3<T>, a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    Matrix3::from_fn(|i, j| {
+        T::dot3_add(
+            c[(i, j)],
+            [a[(i, 0)], a[(i, 1)], a[(i, 2)]],
+            [b[(0, j)], b[(1, j)], b[(2, j)]],
+        )
+    })
+}
+
+/// `A·B` with each element formed by [`Real::dot3_add`] (one rounding per element in fixed
+/// point).
+pub fn mat_mul<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    mat_mul_add(&Matrix3::zeros(), a, b)
+}
