@@ -124,8 +124,9 @@ mod tests {
         assert_eq!(Real::sqrt(-1.0f64), 0.0);
         assert_eq!(Real::asin(2.0f64), core::f64::consts::FRAC_PI_2);
         assert_eq!(Real::acos(-3.0f32), core::f32::consts::PI);
-        assert_eq!(<f64 as Real>::hypot3(3e200, 4e200, 0.0), 5e200);
-        assert_eq!(<f32 as Real>::hypot3(3e-30, 4e-30, 0.0), 5e-30);
+        // no overflow / underflow of the squares (one rounding of the scaled result)
+        assert!((<f64 as Real>::hypot3(3e200, 4e200, 0.0) / 5e200 - 1.0).abs() <= 2.0 * f64::EPSILON);
+        assert!((<f32 as Real>::hypot3(3e-30, 4e-30, 0.0) / 5e-30 - 1.0).abs() <= 2.0 * f32::EPSILON);
         assert!(!Real::is_valid(f64::NAN));
         assert!(<f32 as Real>::try_from_f64(1e300).is_none());
     }
