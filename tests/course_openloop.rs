@@ -390,7 +390,7 @@ fn quaternion_conventions() {
         Matrix3::identity(),
         c1(3.1),
         c2(-3.1),
-        c3(3.1415),
+        c3(PI - 1e-3),
         Euler::new(3.0, 0.1, -3.0).to_dcm(),
     ] {
         let q = Quaternion::from_dcm(&m).unwrap();

@@ -123,7 +123,8 @@ mod tests {
     fn float_fallbacks() {
         assert_eq!(Real::sqrt(-1.0f64), 0.0);
         assert_eq!(Real::asin(2.0f64), core::f64::consts::FRAC_PI_2);
-        assert_eq!(Real::acos(-3.0f32), core::f32::consts::PI);
+        // clamped to acos(-1); libm acosf(-1) is 1 ulp below the nearest f32 to π
+        assert!((Real::acos(-3.0f32) - core::f32::consts::PI).abs() <= f32::EPSILON * 4.0);
         // no overflow / underflow of the squares (one rounding of the scaled result)
         assert!((<f64 as Real>::hypot3(3e200, 4e200, 0.0) / 5e200 - 1.0).abs() <= 2.0 * f64::EPSILON);
         assert!((<f32 as Real>::hypot3(3e-30, 4e-30, 0.0) / 5e-30 - 1.0).abs() <= 2.0 * f32::EPSILON);
