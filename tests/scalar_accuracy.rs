@@ -222,3 +222,65 @@ fn i16f48_kernels_within_16_lsb() {
     check64::<fixed::types::extra::U48>(16.0, 60_000);
     let _ = I16F48::PI;
 }
+
+/// ulp of an f32 at `x` (spacing of the binade), in f64.
+fn ulp32(x: f64) -> f64 {
+    let a = (x.abs() as f32).max(f32::MIN_POSITIVE);
+    (f32::from_bits(a.to_bits() + 1) - a) as f64
+}
+
+#[test]
+fn f32_kernels_within_2_ulp_of_f64() {
+    // libm's f32 functions against libm/std's f64 ones at the same (exact) f32 input, in f32 ulp
+    // of the result. libm documents < 1 ulp for these; 2 ulp is the bound asserted.
+    let mut worst = [0f64; 7];
+    let mut s: u32 = 12345;
+    for i in 0..200_000u32 {
+        s = s.wrapping_mul(1664525).wrapping_add(1013904223);
+        // random bit patterns restricted to finite values of moderate exponent (|x| < 2^16)
+        let x = f32::from_bits((s & 0x807F_FFFF) | (((s >> 23) % 143 + 0) << 23));
+        let y = f32::from_bits(s.rotate_left(13) & 0xC7FF_FFFF);
+        if !x.is_finite() || !y.is_finite() || i == 0 {
+            continue;
+        }
+        let (xd, yd) = (x as f64, y as f64);
+        let (sn, cs) = Real::sin_cos(x);
+        let checks = [
+            (sn as f64, xd.sin()),
+            (cs as f64, xd.cos()),
+            (Real::sqrt(x.abs()) as f64, xd.abs().sqrt()),
+            (Real::atan2(y, x) as f64, yd.atan2(xd)),
+            (Real::asin(x) as f64, xd.clamp(-1.0, 1.0).asin()),
+            (Real::acos(x) as f64, xd.clamp(-1.0, 1.0).acos()),
+            (Real::hypot(x, y) as f64, xd.hypot(yd)),
+        ];
+        for (k, (got, want)) in checks.iter().enumerate() {
+            if want.abs() < 1e-30 {
+                continue;
+            }
+            worst[k] = worst[k].max((got - want).abs() / ulp32(*want));
+        }
+    }
+    let names = ["sin", "cos", "sqrt", "atan2", "asin", "acos", "hypot"];
+    for (n, w) in names.iter().zip(worst) {
+        println!("    f32 {n:>6}: max {w:.3} ulp");
+        assert!(w <= 2.0, "f32 {n}: {w} ulp");
+    }
+}
+
+#[test]
+fn f64_kernels_identities() {
+    // f64 has no wider reference here: check identities to a few ε instead.
+    let mut x = -1000.0f64;
+    while x < 1000.0 {
+        let (s, c) = Real::sin_cos(x);
+        assert!((s * s + c * c - 1.0).abs() <= 4.0 * f64::EPSILON);
+        assert!((Real::atan2(s, c) - attitude::so3::wrap_angle(x)).abs() <= 4.0 * f64::EPSILON * x.abs().max(1.0));
+        let a = x / 1000.0;
+        assert!((Real::sin(Real::asin(a)) - a).abs() <= 2.0 * f64::EPSILON);
+        assert!((Real::cos(Real::acos(a)) - a).abs() <= 2.0 * f64::EPSILON);
+        let r = Real::sqrt(x.abs());
+        assert!((r * r - x.abs()).abs() <= 2.0 * f64::EPSILON * x.abs());
+        x += 0.0137;
+    }
+}
