@@ -275,7 +275,10 @@ fn f64_kernels_identities() {
     while x < 1000.0 {
         let (s, c) = Real::sin_cos(x);
         assert!((s * s + c * c - 1.0).abs() <= 4.0 * f64::EPSILON);
-        assert!((Real::atan2(s, c) - attitude::so3::wrap_angle(x)).abs() <= 4.0 * f64::EPSILON * x.abs().max(1.0));
+        assert!(
+            (Real::atan2(s, c) - attitude::so3::wrap_angle(x)).abs()
+                <= 4.0 * f64::EPSILON * x.abs().max(1.0)
+        );
         let a = x / 1000.0;
         assert!((Real::sin(Real::asin(a)) - a).abs() <= 2.0 * f64::EPSILON);
         assert!((Real::cos(Real::acos(a)) - a).abs() <= 2.0 * f64::EPSILON);

@@ -5,7 +5,10 @@
 //! error per axis (statistics over `t ≥ --from` seconds, default 15 s as in the course), and the
 //! maximum orthonormality error `‖RᵀR − I‖_F` over the run.
 //!
-//! Options: `--noise-free`, `--seed N`, `--duration SECONDS` (repeats the 66.6 s cycle; progress
+//! By default both data sets run: noise-free (the integrators' own error) and noisy (gyro bias
+//! ±5 °/s and noise: the drift that makes closed-loop correction necessary).
+//!
+//! Options: `--noise-free` or `--noisy` (one set only), `--seed N`, `--duration SECONDS` (repeats the 66.6 s cycle; progress
 //! is shown on stderr for long runs), `--from SECONDS`, `--json`.
 
 use attitude::integrate::{Exponential, ForwardEuler, Integrator, Propagator, RenormPolicy};
@@ -16,7 +19,8 @@ use attitude::Real;
 use std::io::Write;
 
 struct Options {
-    noisy: bool,
+    /// Data sets to run: noise-free and/or noisy.
+    sets: Vec<bool>,
     seed: u64,
     duration: Option<f64>,
     from: f64,
@@ -25,7 +29,7 @@ struct Options {
 
 fn parse_args() -> Result<Options, String> {
     let mut o = Options {
-        noisy: true,
+        sets: vec![false, true],
         seed: 167,
         duration: None,
         from: 15.0,
@@ -35,7 +39,8 @@ fn parse_args() -> Result<Options, String> {
     while let Some(a) = args.next() {
         let mut value = |name: &str| args.next().ok_or_else(|| format!("{name} needs a value"));
         match a.as_str() {
-            "--noise-free" => o.noisy = false,
+            "--noise-free" => o.sets = vec![false],
+            "--noisy" => o.sets = vec![true],
             "--json" => o.json = true,
             "--seed" => {
                 o.seed = value("--seed")?
@@ -191,45 +196,56 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let mut traj = CourseTrajectory::new(o.seed, o.noisy);
-    if let Some(d) = o.duration {
-        let n = (d / traj.dt).round() as usize;
-        traj = traj.with_samples(n);
-    }
-    let runs = 10u64;
-    let mut progress = Progress {
-        total: runs * traj.len() as u64,
-        done: 0,
-        last_pct: 0,
-        enabled: runs * traj.len() as u64 > 1_000_000,
-    };
-    let mut rows = Vec::new();
-    macro_rules! both {
-        ($t:ty) => {
-            rows.push(open_loop::<$t, ForwardEuler>(&traj, o.from, &mut progress));
-            rows.push(open_loop::<$t, Exponential>(&traj, o.from, &mut progress));
+    let mut out = Vec::new();
+    for &noisy in &o.sets {
+        let mut traj = CourseTrajectory::new(o.seed, noisy);
+        if let Some(d) = o.duration {
+            let n = (d / traj.dt).round() as usize;
+            traj = traj.with_samples(n);
+        }
+        let runs = 10u64;
+        let total = runs * traj.len() as u64;
+        let mut progress = Progress {
+            total,
+            done: 0,
+            last_pct: 0,
+            enabled: total > 1_000_000,
         };
+        let mut rows = Vec::new();
+        macro_rules! both {
+            ($t:ty) => {
+                rows.push(open_loop::<$t, ForwardEuler>(&traj, o.from, &mut progress));
+                rows.push(open_loop::<$t, Exponential>(&traj, o.from, &mut progress));
+            };
+        }
+        both!(f64);
+        both!(f32);
+        both!(I16F48);
+        both!(I8F24);
+        both!(I16F16);
+        out.push((noisy, traj, rows));
     }
-    both!(f64);
-    both!(f32);
-    both!(I16F48);
-    both!(I8F24);
-    both!(I16F16);
-
     if o.json {
-        print_json(&o, &traj, &rows);
+        let parts: Vec<String> = out
+            .iter()
+            .map(|(noisy, traj, rows)| json_set(&o, *noisy, traj, rows))
+            .collect();
+        println!("{{\"sets\":[{}]}}", parts.join(","));
     } else {
-        print_table(&o, &traj, &rows);
+        for (noisy, traj, rows) in &out {
+            print_table(&o, *noisy, traj, rows);
+            println!();
+        }
     }
 }
 
-fn print_table(o: &Options, traj: &CourseTrajectory, rows: &[Row]) {
+fn print_table(o: &Options, noisy: bool, traj: &CourseTrajectory, rows: &[Row]) {
     println!(
         "course trajectory: {} samples at {} Hz ({:.1} s), {}, seed {}; statistics over t >= {} s; errors wrapped to [-180, 180) deg",
         traj.len(),
         1.0 / traj.dt,
         traj.len() as f64 * traj.dt,
-        if o.noisy { "noisy (gyro bias, noise)" } else { "noise-free" },
+        if noisy { "noisy (gyro bias, noise)" } else { "noise-free" },
         o.seed,
         o.from
     );
@@ -264,12 +280,12 @@ fn print_table(o: &Options, traj: &CourseTrajectory, rows: &[Row]) {
     }
 }
 
-fn print_json(o: &Options, traj: &CourseTrajectory, rows: &[Row]) {
+fn json_set(o: &Options, noisy: bool, traj: &CourseTrajectory, rows: &[Row]) -> String {
     let mut s = format!(
         "{{\"samples\":{},\"dt\":{},\"noisy\":{},\"seed\":{},\"from\":{},\"rows\":[",
         traj.len(),
         traj.dt,
-        o.noisy,
+        noisy,
         o.seed,
         o.from
     );
@@ -293,5 +309,5 @@ fn print_json(o: &Options, traj: &CourseTrajectory, rows: &[Row]) {
         ));
     }
     s.push_str("]}");
-    println!("{s}");
+    s
 }

@@ -126,8 +126,12 @@ mod tests {
         // clamped to acos(-1); libm acosf(-1) is 1 ulp below the nearest f32 to π
         assert!((Real::acos(-3.0f32) - core::f32::consts::PI).abs() <= f32::EPSILON * 4.0);
         // no overflow / underflow of the squares (one rounding of the scaled result)
-        assert!((<f64 as Real>::hypot3(3e200, 4e200, 0.0) / 5e200 - 1.0).abs() <= 2.0 * f64::EPSILON);
-        assert!((<f32 as Real>::hypot3(3e-30, 4e-30, 0.0) / 5e-30 - 1.0).abs() <= 2.0 * f32::EPSILON);
+        assert!(
+            (<f64 as Real>::hypot3(3e200, 4e200, 0.0) / 5e200 - 1.0).abs() <= 2.0 * f64::EPSILON
+        );
+        assert!(
+            (<f32 as Real>::hypot3(3e-30, 4e-30, 0.0) / 5e-30 - 1.0).abs() <= 2.0 * f32::EPSILON
+        );
         assert!(!Real::is_valid(f64::NAN));
         assert!(<f32 as Real>::try_from_f64(1e300).is_none());
     }
