@@ -238,7 +238,7 @@ fn f32_kernels_within_2_ulp_of_f64() {
     for i in 0..200_000u32 {
         s = s.wrapping_mul(1664525).wrapping_add(1013904223);
         // random bit patterns restricted to finite values of moderate exponent (|x| < 2^16)
-        let x = f32::from_bits((s & 0x807F_FFFF) | (((s >> 23) % 143 + 0) << 23));
+        let x = f32::from_bits((s & 0x807F_FFFF) | (((s >> 23) % 143) << 23));
         let y = f32::from_bits(s.rotate_left(13) & 0xC7FF_FFFF);
         if !x.is_finite() || !y.is_finite() || i == 0 {
             continue;
