@@ -12,7 +12,7 @@ use std::io::{Cursor, Write};
 
 fn data_path(name: &str) -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
+        .join("tests/data/course")
         .join(name)
 }
 

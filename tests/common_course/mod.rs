@@ -1,4 +1,4 @@
-//! Loading the course reference files copied into `tests/data/` (see `tests/data/README-course-filter.md`).
+//! Loading the course reference files copied into `tests/data/` (see `tests/data/README.md`).
 #![allow(dead_code)]
 
 use attitude::so3::{Euler, Matrix3, Vector3};
@@ -14,7 +14,7 @@ pub struct Table {
 impl Table {
     pub fn load(name: &str) -> Table {
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/data")
+            .join("tests/data/course")
             .join(name);
         let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
         let mut lines = text.lines();
