@@ -150,26 +150,53 @@ fn course_preset_f64_reproduces_file_e() {
     }
 }
 
-/// Bounds for the other scalar types, against file E (f64 Octave) and against our own f64 run.
+/// Bounds for the other scalar types, derived from the type's resolution ε (machine epsilon or
+/// one LSB), against our own f64 run (attitude angle, `rotation_angle_between`) and against file
+/// E (Euler angles, bias).
 ///
-/// Why bounded at all, and why these numbers: the closed loop is contracting — every attitude
-/// error decays with the loop's time constants (0.04, 0.06, 0.74 s; see `filter_behaviour.rs`)
-/// and the bias integrator's slow mode — so rounding errors do not accumulate over the run; the
-/// deviation is a stationary response to per-step rounding (a few ε of the type per step, times
-/// the number of steps within the slowest time constant, ~37 at 50 Hz, times the condition of
-/// the Euler extraction near pitch ±90°, where yaw and roll individually amplify an attitude
-/// error). The bound is the measured maximum (printed by the test; measured values in the
-/// comments) times about 3, so an unrelated change in operation order passes, while a real
-/// precision regression (a lost term, a wrong rounding mode, a series threshold in the wrong
-/// place) of an order of magnitude fails.
+/// * Steady state (t > 15 s). The closed loop is contracting: an attitude deviation decays by
+///   `1 − Kp λ Δt` per update, slowest for λ = 0.129 (`1 − 0.0258`: a memory of ~39 updates). A
+///   per-update rounding of at most `k ε` (k = 4 for floats: the 3×3 products and `Rexp`; k = 8
+///   for fixed point, which also rounds `ωΔt` and every product to ½ LSB, with a bias) that is
+///   fully systematic accumulates to at most `39 k ε` rad. Random rounding gives ~`4.4 k ε`.
+/// * Orthonormality. The loop corrects rotation, not shape: without renormalisation
+///   `‖RᵀR − I‖` grows by at most ~ε per update for floats (random walk in practice: √N ε), and
+///   by a biased ~0.6 LSB per update in fixed point: bound `N ε` (floats) and `2 N ε` (fixed),
+///   N = 3330.
+/// * Euler angles vs E: the trajectory reaches pitch 82.4°, where yaw and roll individually
+///   amplify an attitude error by up to `1/cos 82.4° = 7.6`, and the extraction from a
+///   non-orthonormal `R` adds its orthonormality error: bound `8 (angle bound + measured
+///   orthonormality error)` (the latter itself asserted against its bound).
+/// * Statistics after 15 s (mean and std of 2579 errors) move by at most the steady-state
+///   attitude bound (averages of deviations of which only a few samples are amplified).
+/// * The whole run includes the convergence from the ~170° initial error (R0 = I), where the
+///   feedback `|â × R g| ~ sin(error)` is small, the loop contracts weakly and a rounding
+///   difference is carried longer: measured up to ~120× the steady-state deviation (I16F48),
+///   bound 200×.
+/// * Bias (deg/s): empirical, 10× the largest value measured with two implementations of `Rexp`
+///   (they moved the f32 figures by up to 3×): see the numbers next to each test.
 struct Bounds {
-    euler_deg: f64,
-    bias_dps: f64,
-    angle_vs_f64_deg: f64,
+    late_angle_deg: f64,
     orth: f64,
     stats_deg: f64,
-    late_euler_deg: f64,
-    late_angle_vs_f64_deg: f64,
+    angle_deg: f64,
+    bias_dps: f64,
+}
+
+impl Bounds {
+    fn derived<T: Real>(fixed_point: bool, bias_dps: f64) -> Bounds {
+        let eps = T::EPSILON_F64;
+        let k = if fixed_point { 8.0 } else { 4.0 };
+        let late = 39.0 * k * eps;
+        let orth = if fixed_point { 2.0 } else { 1.0 } * 3330.0 * eps;
+        Bounds {
+            late_angle_deg: late.to_degrees(),
+            orth,
+            stats_deg: late.to_degrees(),
+            angle_deg: (200.0 * late).to_degrees(),
+            bias_dps,
+        }
+    }
 }
 
 fn check_type<T: Real>(b: &Bounds) {
@@ -184,115 +211,82 @@ fn check_type<T: Real>(b: &Bounds) {
     let stats_dev = (0..3)
         .map(|k| (mean[k] - mean64[k]).abs().max((std[k] - std64[k]).abs()))
         .fold(0.0, f64::max);
+    let late_euler_bound = 8.0 * (b.late_angle_deg + d.orth.to_degrees());
+    let euler_bound = 8.0 * (b.angle_deg + d.orth.to_degrees());
     println!(
-        "{} vs E: max Euler {:.3e} deg (t > 15 s: {:.3e}), max bias {:.3e} deg/s (t > 15 s: {:.3e}); \
-         vs f64 run: max attitude angle {:.3e} deg (t > 15 s: {:.3e}), stats {:.3e} deg; \
-         max orthonormality {:.3e}; mean {:?} std {:?}",
+        "{}: vs f64 run: attitude angle {:.3e} deg (t > 15 s: {:.3e}; bounds {:.1e} / {:.1e}), \
+         stats {:.3e} deg (bound {:.1e}); vs E: Euler {:.3e} deg (t > 15 s: {:.3e}; bounds {:.1e} / {:.1e}), \
+         bias {:.3e} deg/s (bound {:.1e}); orthonormality {:.3e} (bound {:.1e}); mean {:?} std {:?}",
         T::NAME,
-        d.euler_deg,
-        late.euler_deg,
-        d.bias_dps,
-        late.bias_dps,
         d.angle_vs_f64_deg,
         late.angle_vs_f64_deg,
+        b.angle_deg,
+        b.late_angle_deg,
         stats_dev,
+        b.stats_deg,
+        d.euler_deg,
+        late.euler_deg,
+        euler_bound,
+        late_euler_bound,
+        d.bias_dps,
+        b.bias_dps,
         d.orth,
+        b.orth,
         mean,
         std
     );
+    let n = T::NAME;
     assert!(
-        d.euler_deg <= b.euler_deg,
-        "{}: Euler {}",
-        T::NAME,
-        d.euler_deg
-    );
-    assert!(d.bias_dps <= b.bias_dps, "{}: bias {}", T::NAME, d.bias_dps);
-    assert!(
-        d.angle_vs_f64_deg <= b.angle_vs_f64_deg,
-        "{}: angle {}",
-        T::NAME,
-        d.angle_vs_f64_deg
-    );
-    assert!(d.orth <= b.orth, "{}: orthonormality {}", T::NAME, d.orth);
-    assert!(stats_dev <= b.stats_deg, "{}: stats {}", T::NAME, stats_dev);
-    assert!(
-        late.euler_deg <= b.late_euler_deg,
-        "{}: Euler t > 15 s {}",
-        T::NAME,
-        late.euler_deg
-    );
-    assert!(
-        late.angle_vs_f64_deg <= b.late_angle_vs_f64_deg,
-        "{}: angle t > 15 s {}",
-        T::NAME,
+        late.angle_vs_f64_deg <= b.late_angle_deg,
+        "{n}: late angle {}",
         late.angle_vs_f64_deg
     );
+    assert!(
+        d.angle_vs_f64_deg <= b.angle_deg,
+        "{n}: angle {}",
+        d.angle_vs_f64_deg
+    );
+    assert!(d.orth <= b.orth, "{n}: orthonormality {}", d.orth);
+    assert!(
+        late.euler_deg <= late_euler_bound,
+        "{n}: late Euler {}",
+        late.euler_deg
+    );
+    assert!(d.euler_deg <= euler_bound, "{n}: Euler {}", d.euler_deg);
+    assert!(stats_dev <= b.stats_deg, "{n}: stats {stats_dev}");
+    assert!(d.bias_dps <= b.bias_dps, "{n}: bias {}", d.bias_dps);
 }
 
-// Measured (this test prints them): max over the run / over t > 15 s.
-// f32:    Euler vs E 3.78e-3 / 3.80e-4 deg, bias 2.94e-4 deg/s, angle vs f64 3.77e-3 / 6.00e-5 deg,
-//         stats 8.5e-6 deg, orthonormality 7.6e-6 (no renormalisation in the course preset; a
-//         random walk of ~ε per step: √3330·1.2e-7 = 6.9e-6).
-// I8F24:  9.31e-3 / 5.00e-3 deg, 7.06e-4 deg/s, 9.28e-3 / 4.07e-4 deg, 1.13e-4 deg, 1.19e-4
-//         (≈ N·LSB/2 = 1.0e-4: fixed-point rounding of the matrix product is not zero-mean).
-// I16F48: 1.21e-9 / 5.5e-11 deg, 9.3e-11 deg/s, 1.22e-9 / 1.04e-11 deg, 3.7e-12 deg, 5.1e-13.
-// I16F16: 8.17 / 0.618 deg, 0.637 deg/s, 8.19 / 0.129 deg, 3.1e-2 deg, 4.6e-2 (LSB 1.5e-5 rad
-//         is coarser than a typical per-step rotation correction: supported, not recommended).
-// The largest deviations occur at t = 4–8 s, while the estimate converges from its ~170°
-// initial error (R0 = I): near 180° the feedback |â × R g| ~ sin(error) is small, the loop
-// contracts weakly and a rounding difference lives longer. After 15 s the deviation is the
-// stationary one (a few ε per step over the slowest time constant, 0.74 s = 37 steps).
+// Measured (printed by the tests), before / after main's change of the Rexp evaluation:
+// f32:    angle vs f64 3.77e-3 / 2.56e-4 deg (t > 15 s: 6.0e-5 / 1.03e-4), Euler vs E 3.78e-3 /
+//         1.18e-3 deg (t > 15 s: 3.8e-4 / 1.18e-3), stats 8.5e-6 / 2.4e-5 deg, bias 2.9e-4 /
+//         2.1e-5 deg/s, orthonormality 7.6e-6 / 8.3e-6.
+// I8F24:  angle 9.28e-3 / 1.22e-2 deg (t > 15 s: 4.1e-4 / 2.5e-4), Euler 9.3e-3 / 1.22e-2 deg
+//         (t > 15 s: 5.0e-3 / 2.2e-3), stats 1.1e-4 / 9.1e-5 deg, bias 7.1e-4 / 9.4e-4 deg/s,
+//         orthonormality 1.19e-4 / 1.24e-4.
+// I16F48: angle 1.22e-9 / 8.5e-10 deg (t > 15 s: 1.0e-11 / 9.6e-12), bias 9.3e-11 / 6.9e-11.
+// I16F16: angle 8.19 / 5.33 deg (t > 15 s: 0.129 / 0.108), bias 0.64 / 0.41 deg/s,
+//         orthonormality 4.6e-2 / 4.7e-2 (LSB 1.5e-5 rad is coarser than a typical per-update
+//         correction: supported, not recommended).
 
 #[test]
 fn course_preset_f32_within_bounds() {
-    check_type::<f32>(&Bounds {
-        euler_deg: 1e-2,
-        bias_dps: 1e-3,
-        angle_vs_f64_deg: 1e-2,
-        orth: 2.5e-5,
-        stats_deg: 3e-5,
-        late_euler_deg: 1.2e-3,
-        late_angle_vs_f64_deg: 2e-4,
-    });
+    check_type::<f32>(&Bounds::derived::<f32>(false, 3e-3));
 }
 
 #[test]
 fn course_preset_i8f24_within_bounds() {
-    check_type::<I8F24>(&Bounds {
-        euler_deg: 3e-2,
-        bias_dps: 2e-3,
-        angle_vs_f64_deg: 3e-2,
-        orth: 4e-4,
-        stats_deg: 3.5e-4,
-        late_euler_deg: 1.5e-2,
-        late_angle_vs_f64_deg: 1.2e-3,
-    });
+    check_type::<I8F24>(&Bounds::derived::<I8F24>(true, 1e-2));
 }
 
 #[test]
 fn course_preset_i16f48_within_bounds() {
-    check_type::<I16F48>(&Bounds {
-        euler_deg: 4e-9,
-        bias_dps: 3e-10,
-        angle_vs_f64_deg: 4e-9,
-        orth: 1.5e-12,
-        stats_deg: 1.2e-11,
-        late_euler_deg: 2e-10,
-        late_angle_vs_f64_deg: 3.5e-11,
-    });
+    check_type::<I16F48>(&Bounds::derived::<I16F48>(true, 1e-9));
 }
 
 #[test]
 fn course_preset_i16f16_within_bounds() {
-    check_type::<I16F16>(&Bounds {
-        euler_deg: 25.0,
-        bias_dps: 2.0,
-        angle_vs_f64_deg: 25.0,
-        orth: 0.15,
-        stats_deg: 0.1,
-        late_euler_deg: 2.0,
-        late_angle_vs_f64_deg: 0.4,
-    });
+    check_type::<I16F16>(&Bounds::derived::<I16F16>(true, 6.0));
 }
 
 #[test]
