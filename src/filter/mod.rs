@@ -13,7 +13,9 @@
 //! Without a magnetometer sample (6D mode) the `e_m` terms are absent. Per update the filter
 //! takes **two square roots** (normalising `acc` and `mag`; one in 6D) and no trigonometry
 //! (below the series threshold of [`rexp`](crate::so3::rexp), i.e. `|ω|Δt` up to about 0.2 rad
-//! in f64 and 1.6 rad in f32 or I8F24); renormalisation ([`Config::renorm`]) adds none.
+//! in f64 and 1.6 rad in f32 or I8F24); renormalisation ([`Config::renorm`]) adds none. The
+//! one-off work on the first sample (TRIAD initialisation, 6 square roots; dip estimate, 1) is
+//! the only exception.
 //!
 //! Invalid input (NaN, infinities, saturated fixed point, zero vectors, `Δt ≤ 0` or
 //! `Δt > max_dt`) returns an [`Error`] and leaves the state untouched; a new state that would be
