@@ -6,7 +6,7 @@
 //! (overflow checks on) or release builds. The elementary functions come from the integer kernels
 //! in `cordic`.
 
-use super::{cordic, series_x2_limit, Real};
+use super::{cordic, series_x2_limit, Real, SERIES_DENOMINATORS};
 use core::cmp::Ordering;
 use core::fmt;
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -277,6 +277,19 @@ macro_rules! fixed_real {
             const TWO: Self = Self::sat128(2i128 << F::U32);
             const SERIES_X2_LIMIT: Self =
                 Self::from_f64_const(series_x2_limit(1.0 / (1u128 << F::U32) as f64));
+            const SERIES_RECIPROCALS: [Self; 8] = {
+                let d = SERIES_DENOMINATORS;
+                [
+                    Self::from_f64_const(1.0 / d[0]),
+                    Self::from_f64_const(1.0 / d[1]),
+                    Self::from_f64_const(1.0 / d[2]),
+                    Self::from_f64_const(1.0 / d[3]),
+                    Self::from_f64_const(1.0 / d[4]),
+                    Self::from_f64_const(1.0 / d[5]),
+                    Self::from_f64_const(1.0 / d[6]),
+                    Self::from_f64_const(1.0 / d[7]),
+                ]
+            };
 
             #[inline]
             fn from_f64(x: f64) -> Self {

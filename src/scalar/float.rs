@@ -1,7 +1,7 @@
 //! [`Real`] for `f64` and `f32`, through [`libm`] on every target (host and firmware compute the
 //! same bits; IEEE `sqrt` is correctly rounded everywhere).
 
-use super::{series_x2_limit, Real};
+use super::{series_x2_limit, Real, SERIES_DENOMINATORS};
 
 macro_rules! float_real {
     ($t:ty, $name:literal, $sqrt:path, $sincos:path, $atan2:path, $asin:path, $acos:path, $hypot:path) => {
@@ -15,6 +15,19 @@ macro_rules! float_real {
             const HALF: Self = 0.5;
             const TWO: Self = 2.0;
             const SERIES_X2_LIMIT: Self = series_x2_limit(<$t>::EPSILON as f64) as $t;
+            const SERIES_RECIPROCALS: [Self; 8] = {
+                let d = SERIES_DENOMINATORS;
+                [
+                    (1.0 / d[0]) as $t,
+                    (1.0 / d[1]) as $t,
+                    (1.0 / d[2]) as $t,
+                    (1.0 / d[3]) as $t,
+                    (1.0 / d[4]) as $t,
+                    (1.0 / d[5]) as $t,
+                    (1.0 / d[6]) as $t,
+                    (1.0 / d[7]) as $t,
+                ]
+            };
 
             #[inline]
             fn from_f64(x: f64) -> Self {

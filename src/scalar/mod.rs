@@ -78,6 +78,10 @@ pub trait Real:
     /// series of `sin x / x` and `cos x` used by [`crate::so3::rexp`] are exact to below half
     /// the type's resolution: `x¹⁰/10! < ε/2`, i.e. `x² ≤ (10!·ε/2)^{1/5}`.
     const SERIES_X2_LIMIT: Self;
+    /// The reciprocals in the nested Horner forms of those series, correctly rounded to the type
+    /// (constants, so no conversion runs per sample): `sin x / x` uses `1/6, 1/20, 1/42, 1/72`,
+    /// `cos x` uses `1/2, 1/12, 1/30, 1/56`.
+    const SERIES_RECIPROCALS: [Self; 8];
 
     /// Nearest value of the type; out-of-range values saturate, NaN maps to zero.
     /// Use [`Real::try_from_f64`] to reject such inputs instead.
@@ -154,6 +158,9 @@ pub trait Real:
         self.max(lo).min(hi)
     }
 }
+
+/// The denominators behind [`Real::SERIES_RECIPROCALS`].
+pub(crate) const SERIES_DENOMINATORS: [f64; 8] = [6.0, 20.0, 42.0, 72.0, 2.0, 12.0, 30.0, 56.0];
 
 /// `(10!·ε/2)^{1/5}` evaluated in a `const` context (Newton's method on `y⁵ = a`).
 pub(crate) const fn series_x2_limit(eps: f64) -> f64 {

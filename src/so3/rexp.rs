@@ -19,20 +19,11 @@ pub fn rexp_coefficients<T: Real>(v: &Vector3<T>) -> (T, T) {
     let x2 = th2 * T::HALF * T::HALF;
     let one = T::one();
     let (s, c) = if x2 <= T::SERIES_X2_LIMIT {
+        let k = T::SERIES_RECIPROCALS;
         // sin x / x = 1 − x²/6 (1 − x²/20 (1 − x²/42 (1 − x²/72)))
-        let s = one
-            - x2 * T::from_f64(1.0 / 6.0)
-                * (one
-                    - x2 * T::from_f64(1.0 / 20.0)
-                        * (one
-                            - x2 * T::from_f64(1.0 / 42.0) * (one - x2 * T::from_f64(1.0 / 72.0))));
+        let s = one - x2 * k[0] * (one - x2 * k[1] * (one - x2 * k[2] * (one - x2 * k[3])));
         // cos x = 1 − x²/2 (1 − x²/12 (1 − x²/30 (1 − x²/56)))
-        let c = one
-            - x2 * T::HALF
-                * (one
-                    - x2 * T::from_f64(1.0 / 12.0)
-                        * (one
-                            - x2 * T::from_f64(1.0 / 30.0) * (one - x2 * T::from_f64(1.0 / 56.0))));
+        let c = one - x2 * k[4] * (one - x2 * k[5] * (one - x2 * k[6] * (one - x2 * k[7])));
         (s, c)
     } else {
         let x = th2.sqrt() * T::HALF;
