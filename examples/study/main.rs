@@ -269,8 +269,8 @@ fn run<T: Real>(traj: &CourseTrajectory, mode: Mode, from: f64, progress: &mut P
         };
         let e = euler_error(&r, &s);
         if s.t >= from {
-            for k in 0..3 {
-                row.err[k].push(e[k]);
+            for (stat, x) in row.err.iter_mut().zip(e) {
+                stat.push(x);
             }
         }
         let orth = orthonormality_error(&r);
