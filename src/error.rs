@@ -22,6 +22,12 @@ pub enum Error {
     Degenerate,
     /// An iterative method stopped at its iteration cap without meeting its tolerance.
     NotConverged,
+    /// A weight is zero, negative or not finite (observation weights must be positive).
+    InvalidWeight,
+    /// Fewer observations than the estimate needs (e.g. fewer than two vector pairs).
+    TooFewObservations,
+    /// Two input sequences that must pair up element by element have different lengths.
+    LengthMismatch,
 }
 
 impl fmt::Display for Error {
@@ -37,6 +43,9 @@ impl fmt::Display for Error {
             Error::Saturated => "fixed-point computation saturated",
             Error::Degenerate => "observations are degenerate for this estimate",
             Error::NotConverged => "iteration cap reached before convergence",
+            Error::InvalidWeight => "weight is zero, negative or not finite",
+            Error::TooFewObservations => "too few observations for this estimate",
+            Error::LengthMismatch => "paired input sequences have different lengths",
         })
     }
 }

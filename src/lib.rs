@@ -5,10 +5,12 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 //! crate docs placeholder
 
+pub mod calibration;
 pub mod error;
 pub mod integrate;
 pub mod scalar;
 pub mod so3;
+pub mod wahba;
 
 pub use error::Error;
 pub use scalar::Real;
