@@ -71,17 +71,16 @@ fn to_f64<T: Real>(m: &Matrix3<T>) -> Matrix3<f64> {
     m.map(|x| x.to_f64())
 }
 
-fn run<T: Real>(
-    g: &GData,
-    max_iterations: usize,
-    solver: fn(
-        &[Vector3<T>],
-        &[Vector3<T>],
-        &Vector3<T>,
-        &Vector3<T>,
-        &MisalignmentConfig<T>,
-    ) -> Result<Misalignment<T>, Error>,
-) -> Misalignment<T> {
+/// The signature shared by both misalignment solvers.
+type Solver<T> = fn(
+    &[Vector3<T>],
+    &[Vector3<T>],
+    &Vector3<T>,
+    &Vector3<T>,
+    &MisalignmentConfig<T>,
+) -> Result<Misalignment<T>, Error>;
+
+fn run<T: Real>(g: &GData, max_iterations: usize, solver: Solver<T>) -> Misalignment<T> {
     let cfg = MisalignmentConfig {
         max_iterations,
         ..MisalignmentConfig::default()

@@ -29,6 +29,9 @@
 //! Runs in any [`Real`]; f64 and f32 are the intended types (the sums of squares of raw readings
 //! saturate small fixed-point formats, reported as [`Error::Saturated`]).
 
+// Small dense matrices: index loops read like the formulas.
+#![allow(clippy::needless_range_loop)]
+
 use crate::so3::{is_valid_matrix, is_valid_vector, norm, Matrix3, Vector3};
 use crate::{Error, Real};
 

@@ -28,6 +28,9 @@
 //! slightly different estimators of the same quantity (mean errors 0.204° and 0.203° over 20
 //! seeds in the course's setting).
 
+// Small dense matrices: index loops read like the formulas.
+#![allow(clippy::needless_range_loop)]
+
 use crate::so3::{frobenius_norm, is_valid_vector, normalize, rexp, Matrix3, Vector3};
 use crate::wahba::problem::spans_two_directions;
 use crate::wahba::rotation_from_profile_svd;

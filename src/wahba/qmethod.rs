@@ -18,6 +18,9 @@
 //! `d = a_qq − a_pp` (bounded by 1, no division by a small number), `c = 1/√(1 + t²)`, `s = c t`;
 //! cyclic sweeps over the six pairs until a sweep rotates nothing, at most [`MAX_SWEEPS`].
 
+// Small dense matrices: index loops read like the formulas.
+#![allow(clippy::needless_range_loop)]
+
 use super::problem::{attitude_profile, degeneracy_threshold, scaled_profile, WeightedPair};
 use crate::so3::{Matrix3, Quaternion};
 use crate::{Error, Real};

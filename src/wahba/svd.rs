@@ -15,6 +15,9 @@
 //! `d = det U det V`. It is a proper rotation (`det R = +1`) by construction, also for a rank-2
 //! `B` (two pairs).
 
+// Small dense matrices: index loops read like the formulas.
+#![allow(clippy::needless_range_loop)]
+
 use super::problem::{attitude_profile, degeneracy_threshold, scaled_profile, WeightedPair};
 use crate::so3::{determinant, normalize, Matrix3, Vector3};
 use crate::{Error, Real};
