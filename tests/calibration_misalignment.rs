@@ -210,7 +210,59 @@ fn g_reduced_precision() {
             assert!(d64 <= 300.0 * eps, "{name}: {d64}");
             assert!(determinant(&r) > 0.0);
         }
+        // Gauss–Newton in reduced precision: converges in a few steps to its f64 answer; same
+        // bound (its tolerance 16 ε on |δ| and quadratic-like convergence leave less than that).
+        let gn64 = run::<f64>(&g, 100, solve_gauss_newton).r_mis;
+        let g32 = run::<f32>(&g, 100, solve_gauss_newton);
+        let gfx = run::<I8F24>(&g, 100, solve_gauss_newton);
+        assert!(g32.converged && gfx.converged && g32.iterations < 10 && gfx.iterations < 10);
+        for (name, m, eps) in [
+            ("f32", to_f64(&g32.r_mis), f32::EPSILON_F64),
+            ("I8F24", to_f64(&gfx.r_mis), I8F24::EPSILON_F64),
+        ] {
+            let d = frobenius_norm(&(m - gn64));
+            println!(
+                "sigma {sigma} GN {name}: iterations {}/{} |R - R_f64|_F {d:.3e} orth {:.2e}",
+                g32.iterations,
+                gfx.iterations,
+                orthonormality_error(&m)
+            );
+            assert!(d <= 300.0 * eps, "GN {name}: {d}");
+        }
     }
+}
+
+/// Many samples in 32-bit fixed point (n = 1000 > the I8F24 range of 128): the course data
+/// repeated ten times give the same estimate as the 100 samples (same bound as above).
+#[test]
+fn many_samples_fixed_point() {
+    let g = g_data("0.01");
+    let rep = |v: &[Vector3<f64>]| -> Vec<Vector3<I8F24>> {
+        convert::<I8F24>(
+            &v.iter()
+                .cycle()
+                .take(10 * v.len())
+                .copied()
+                .collect::<Vec<_>>(),
+        )
+    };
+    let (pb, sb) = (rep(&g.pb), rep(&g.sb));
+    let (p, s) = (g.p_i.map(I8F24::from_f64), g.s_i.map(I8F24::from_f64));
+    let cfg = MisalignmentConfig::default();
+    let r64 = run::<f64>(&g, 1000, solve_iterated).r_mis;
+    let m = solve_iterated(&pb, &sb, &p, &s, &cfg).unwrap();
+    let gn = solve_gauss_newton(&pb, &sb, &p, &s, &cfg).unwrap();
+    let (d, dgn) = (
+        frobenius_norm(&(to_f64(&m.r_mis) - r64)),
+        frobenius_norm(&(to_f64(&gn.r_mis) - run::<f64>(&g, 100, solve_gauss_newton).r_mis)),
+    );
+    println!(
+        "I8F24, 1000 samples: iterated {d:.2e} ({} it), GN {dgn:.2e}; residual {:.4e} (f64 7.4147e-3)",
+        m.iterations,
+        m.residual.to_f64()
+    );
+    assert!(d <= 300.0 * I8F24::EPSILON_F64 && dgn <= 300.0 * I8F24::EPSILON_F64);
+    assert!((m.residual.to_f64() - 7.4147e-3).abs() < 1e-5);
 }
 
 /// Only the dip matters: rotating both references about the vertical (a declination change) or

@@ -244,6 +244,27 @@ fn q_method_quaternion_convention() {
     assert!(d <= 1e-14);
 }
 
+/// Many pairs in 32-bit fixed point (n = 1000, more than I8F24's range of 128): the weights are
+/// normalised without forming n, so the solution stays exact to the same bound as above.
+#[test]
+fn many_pairs_fixed_point() {
+    let r = rexp(&Vector3::new(0.3, 0.2, -0.5), 1.0);
+    let src: Vec<_> = (0..1000)
+        .map(|i| {
+            let t = i as f64 * 2.399_963;
+            let f = (1.0 - 2.0 * (i as f64 + 0.5) / 1000.0).acos();
+            Vector3::new(f.sin() * t.cos(), f.sin() * t.sin(), f.cos())
+        })
+        .collect();
+    let w: Vec<f64> = (0..1000).map(|i| 1.0 + (i % 7) as f64).collect();
+    let pairs = pairs_of::<I8F24>(&src, &r, &w);
+    let rs = to_f64(&solve_svd(&pairs).unwrap());
+    let rq = to_f64(&solve_q_method_dcm(&pairs).unwrap());
+    let (es, eq) = (frobenius_norm(&(rs - r)), frobenius_norm(&(rq - r)));
+    println!("I8F24, 1000 pairs: svd {es:.2e} q-method {eq:.2e}");
+    assert!(es <= 8e-6 && eq <= 8e-6);
+}
+
 fn unit(v: [f64; 3]) -> Option<Vector3<f64>> {
     normalize(&Vector3::new(v[0], v[1], v[2])).ok()
 }
@@ -289,6 +310,35 @@ proptest! {
             { let d = e - m * b; p.weight * d.dot(&d) }
         }).sum::<f64>();
         prop_assert!(loss(&rs) <= loss(&r) + 1e-12);
+    }
+
+    /// Arbitrary inputs (huge, tiny, zero, negative weights) in f32 and I8F24: never a panic; an
+    /// `Ok` is a proper rotation (orthonormal to 1e-5, i.e. ≤ 170 LSB / 84 ε: U and V are
+    /// orthonormal by construction, the quaternion is normalised).
+    #[test]
+    fn never_panics(
+        vecs in prop::collection::vec((prop::array::uniform3(-300.0f64..300.0),
+                                        prop::array::uniform3(-1.0f64..1.0),
+                                        prop::array::uniform3(-1e-6f64..1e-6),
+                                        -1.0f64..200.0, 0u8..4), 0..6),
+    ) {
+        let pick = |(a, b, c, _, k): &([f64; 3], [f64; 3], [f64; 3], f64, u8), which: u8| {
+            let v = match (k + which) % 3 { 0 => a, 1 => b, _ => c };
+            Vector3::new(v[0], v[1], v[2])
+        };
+        fn check<T: Real>(pairs: &[WeightedPair<T>]) -> Result<(), TestCaseError> {
+            for r in [solve_svd(pairs), solve_q_method_dcm(pairs)] {
+                if let Ok(r) = r {
+                    let r = to_f64(&r);
+                    prop_assert!(orthonormality_error(&r) <= 1e-5, "{}", T::NAME);
+                    prop_assert!(determinant(&r) > 0.0);
+                }
+            }
+            Ok(())
+        }
+        let p64: Vec<_> = vecs.iter().map(|v| (pick(v, 0), pick(v, 1), v.3)).collect();
+        check::<f32>(&p64.iter().map(|(a, b, w)| WeightedPair::new(a.map(|x| x as f32), b.map(|x| x as f32), *w as f32)).collect::<Vec<_>>())?;
+        check::<I8F24>(&p64.iter().map(|(a, b, w)| WeightedPair::new(a.map(I8F24::from_f64), b.map(I8F24::from_f64), I8F24::from_f64(*w))).collect::<Vec<_>>())?;
     }
 
     /// Noise-free random problems: both solvers return the truth to 1e-13 (f64).

@@ -78,20 +78,22 @@ pub fn norm_stats<T: Real>(
         Some(c) => norm(&c.apply(x)),
         None => norm(x),
     };
-    let n = T::from_f64(points.len() as f64);
+    // Weights 1/n and 1/(n − 1) per term: no sum exceeds the data's own scale (fixed point).
+    let n = points.len() as f64;
+    let (w, w1) = (T::from_f64(1.0 / n), T::from_f64(1.0 / (n - 1.0)));
     let mut mean = T::zero();
     for x in points {
         if !is_valid_vector(x) {
             return Err(Error::NonFinite);
         }
-        mean += f(x) / n;
+        mean += f(x) * w;
     }
     let mut var = T::zero();
     for x in points {
         let d = f(x) - mean;
-        var += d * d;
+        var += d * d * w1;
     }
-    let std = (var / (n - T::one())).sqrt();
+    let std = var.sqrt();
     if !mean.is_valid() || !std.is_valid() {
         return Err(Error::Saturated);
     }
@@ -191,13 +193,13 @@ pub fn calibrate_ellipsoid<T: Real>(
     if points.len() < 4 {
         return Err(Error::TooFewObservations);
     }
-    let n = T::from_f64(points.len() as f64);
+    let w = T::from_f64(1.0 / points.len() as f64);
     let mut mean = Vector3::zeros();
     for p in points {
         if !is_valid_vector(p) {
             return Err(Error::NonFinite);
         }
-        mean += p / n;
+        mean += p * w;
     }
     let mut at: Matrix3<T> = Matrix3::identity();
     let mut bt = -mean;

@@ -36,6 +36,46 @@ use crate::wahba::problem::spans_two_directions;
 use crate::wahba::rotation_from_profile_svd;
 use crate::{Error, Real};
 
+/// The mean `(1/n) Σ x_k` accumulated in blocks: up to [`BLOCK`] terms are summed unscaled, then
+/// the block sum is scaled by `1/n` and added to the total. Each term keeps the full resolution of
+/// the type (in fixed point, scaling every term by a small `1/n` first would round away most of
+/// its bits), and no partial sum exceeds `BLOCK` times the largest term.
+struct BlockMean<T, M> {
+    total: M,
+    partial: M,
+    count: usize,
+    w: T,
+}
+
+/// Terms per block of [`BlockMean`] (partial sums of unit-size terms stay below 16).
+const BLOCK: usize = 16;
+
+impl<T: Real, M: Copy + core::ops::AddAssign + core::ops::Mul<T, Output = M>> BlockMean<T, M> {
+    fn new(zero: M, n: usize) -> Self {
+        BlockMean {
+            total: zero,
+            partial: zero,
+            count: 0,
+            w: T::from_f64(1.0 / n as f64),
+        }
+    }
+    fn add(&mut self, x: M, zero: M) {
+        self.partial += x;
+        self.count += 1;
+        if self.count == BLOCK {
+            self.total += self.partial * self.w;
+            self.partial = zero;
+            self.count = 0;
+        }
+    }
+    fn finish(mut self) -> M {
+        if self.count > 0 {
+            self.total += self.partial * self.w;
+        }
+        self.total
+    }
+}
+
 /// Stopping rule of the misalignment solvers.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MisalignmentConfig<T> {
@@ -186,12 +226,15 @@ fn residual_rms<T: Real>(
     if big == T::zero() {
         return big;
     }
+    // Mean of the squares with the weight 1/n per term (no sum that could exceed a fixed-point
+    // range, and 1/n instead of n, which a 32-bit fixed format cannot hold for n > 127).
+    let w = T::from_f64(1.0 / primary.len() as f64);
     let mut acc = T::zero();
     for (p, s) in primary.iter().zip(secondary) {
         let q = residual(p, s) / big;
-        acc += q * q;
+        acc += q * q * w;
     }
-    big * (acc / T::from_f64(primary.len() as f64)).sqrt()
+    big * acc.sqrt()
 }
 
 /// The course's iterated Wahba solver for `R_mis` (see the [module docs](self)).
@@ -227,7 +270,7 @@ pub fn solve_iterated<T: Real>(
     config: &MisalignmentConfig<T>,
 ) -> Result<Misalignment<T>, Error> {
     let u = check_inputs(primary, secondary, p_ref, s_ref)?;
-    let w = T::one() / T::from_f64(primary.len() as f64);
+    let n = primary.len();
     let half = T::HALF;
     let mut r = Matrix3::identity();
     let mut iterations = 0;
@@ -235,7 +278,8 @@ pub fn solve_iterated<T: Real>(
     let mut last_step = T::zero();
     while iterations < config.max_iterations {
         let rt = r.transpose();
-        let mut b = Matrix3::zeros();
+        let zero = Matrix3::zeros();
+        let mut b = BlockMean::<T, _>::new(zero, n);
         for (p, s) in primary.iter().zip(secondary) {
             let p = normalize(p)?;
             let s = normalize(s)?;
@@ -245,9 +289,9 @@ pub fn solve_iterated<T: Real>(
             let rk = rotation_from_profile_svd(&b2)?;
             let s_tilde = rk * u.s_n;
             // n-vector problem: s̃_k → s_meas,k, weights 1/n.
-            b += (s_tilde * w) * s.transpose();
+            b.add(s_tilde * s.transpose(), zero);
         }
-        let next = rotation_from_profile_svd(&b)?;
+        let next = rotation_from_profile_svd(&b.finish())?;
         last_step = frobenius_norm(&(next - r));
         r = next;
         iterations += 1;
@@ -321,7 +365,10 @@ pub(crate) fn solve_spd3<T: Real>(h: &Matrix3<T>, g: &Vector3<T>) -> Option<Vect
 
 /// Gauss–Newton on the per-sample dip constraints `p_b,k · (R_misᵀ s_meas,k) = p_n · s_n`
 /// (see the [module docs](self)), from `R = I`. Same inputs, errors and result as
-/// [`solve_iterated`]; `last_step` is `|δ|` of the last step and `tolerance` applies to it.
+/// [`solve_iterated`]; `last_step` is `|δ|` of the last step and `tolerance` applies to it. It
+/// also stops, as converged, at the rounding floor of the type: when a step is not smaller than
+/// the one before (Gauss–Newton steps shrink until rounding dominates) or leaves `R` unchanged
+/// (in I8F24 on the course data this happens at 17 LSB, after 4 steps).
 ///
 /// # Errors
 /// As [`solve_iterated`], and [`Error::Degenerate`] when the normal matrix `JᵀJ` is singular
@@ -334,31 +381,35 @@ pub fn solve_gauss_newton<T: Real>(
     config: &MisalignmentConfig<T>,
 ) -> Result<Misalignment<T>, Error> {
     let u = check_inputs(primary, secondary, p_ref, s_ref)?;
-    let w = T::one() / T::from_f64(primary.len() as f64);
+    let n = primary.len();
     let mut r: Matrix3<T> = Matrix3::identity();
     let mut iterations = 0;
     let mut converged = false;
     let mut last_step = T::zero();
     while iterations < config.max_iterations {
         let rt = r.transpose();
-        let mut h = Matrix3::zeros();
-        let mut g = Vector3::zeros();
+        let (zm, zv) = (Matrix3::zeros(), Vector3::zeros());
+        let mut h = BlockMean::<T, _>::new(zm, n);
+        let mut g = BlockMean::<T, _>::new(zv, n);
         for (p, s) in primary.iter().zip(secondary) {
             let p = normalize(p)?;
             let rs = rt * normalize(s)?;
             let f = p.dot(&rs) - u.cos_ref;
             let j = p.cross(&rs);
-            let jw = j * w;
-            h += jw * j.transpose();
-            g += jw * f;
+            h.add(j * j.transpose(), zm);
+            g.add(j * f, zv);
         }
-        let delta = -solve_spd3(&h, &g).ok_or(Error::Degenerate)?;
+        let delta = -solve_spd3(&h.finish(), &g.finish()).ok_or(Error::Degenerate)?;
         // R⁺ᵀ = expm(−[δ×]) Rᵀ, i.e. R⁺ = R expm(−[δ×])ᵀ.
-        r *= rexp(&delta, T::one()).transpose();
-        last_step = T::hypot3(delta.x, delta.y, delta.z);
+        let next = r * rexp(&delta, T::one()).transpose();
+        let step = T::hypot3(delta.x, delta.y, delta.z);
         iterations += 1;
-        if !(last_step >= config.tolerance) {
-            converged = last_step.is_valid();
+        // Rounding floor: the step no longer shrinks, or no longer changes R.
+        let floor = (iterations > 1 && step >= last_step) || next == r;
+        last_step = step;
+        r = next;
+        if !(step >= config.tolerance) || floor {
+            converged = step.is_valid();
             break;
         }
     }

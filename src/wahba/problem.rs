@@ -100,11 +100,13 @@ pub fn attitude_profile<T: Real>(pairs: &[WeightedPair<T>]) -> Result<Matrix3<T>
         }
         max_w = max_w.max(p.weight);
     }
-    // Sum the weights relative to the largest one, so fixed point cannot overflow for any count
-    // that the total itself fits in.
+    // Mean of the weights relative to the largest one, in (0, 1]: no sum can leave a
+    // fixed-point range, whatever the number of pairs.
+    let inv_n = T::from_f64(1.0 / pairs.len() as f64);
+    let rel = |w: T| w / max_w * inv_n;
     let mut total = T::zero();
     for p in pairs {
-        total += p.weight / max_w;
+        total += rel(p.weight);
     }
     if !total.is_valid() || !(total > T::zero()) {
         return Err(Error::InvalidWeight);
@@ -132,7 +134,7 @@ pub fn attitude_profile<T: Real>(pairs: &[WeightedPair<T>]) -> Result<Matrix3<T>
                 }
             }
         }
-        let w = (p.weight / max_w) / total;
+        let w = rel(p.weight) / total;
         b += (s * w) * e.transpose();
     }
     if !src_span || !tgt_span {
