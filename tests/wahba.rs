@@ -327,12 +327,10 @@ proptest! {
             Vector3::new(v[0], v[1], v[2])
         };
         fn check<T: Real>(pairs: &[WeightedPair<T>]) -> Result<(), TestCaseError> {
-            for r in [solve_svd(pairs), solve_q_method_dcm(pairs)] {
-                if let Ok(r) = r {
-                    let r = to_f64(&r);
-                    prop_assert!(orthonormality_error(&r) <= 1e-5, "{}", T::NAME);
-                    prop_assert!(determinant(&r) > 0.0);
-                }
+            for r in [solve_svd(pairs), solve_q_method_dcm(pairs)].into_iter().flatten() {
+                let r = to_f64(&r);
+                prop_assert!(orthonormality_error(&r) <= 1e-5, "{}", T::NAME);
+                prop_assert!(determinant(&r) > 0.0);
             }
             Ok(())
         }
