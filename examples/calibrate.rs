@@ -28,7 +28,15 @@ use attitude::calibration::misalignment::{
     dip_residual_rms, references_from_dip, solve_iterated, MisalignmentConfig,
 };
 use attitude::so3::{normalize, Matrix3, Vector3};
+use std::fmt::Write as _;
 use std::process::ExitCode;
+
+/// `writeln!` into a `String` (which cannot fail).
+macro_rules! out {
+    ($o:expr, $($t:tt)*) => {{
+        let _ = writeln!($o, $($t)*);
+    }};
+}
 
 const USAGE: &str = "usage:
   calibrate ellipsoid FILE [--iterations K] [--json]
@@ -56,8 +64,8 @@ fn parse_vec(s: &str, what: &str) -> Result<Vector3<f64>, String> {
     }
 }
 
-fn parse_args() -> Result<Args, String> {
-    let mut it = std::env::args().skip(1);
+fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
+    let mut it = args.into_iter();
     let mut pos = Vec::new();
     let mut a = Args {
         mode: String::new(),
@@ -189,10 +197,11 @@ fn json_matrix(m: &Matrix3<f64>) -> String {
     format!("[{}, {}, {}]", row(0), row(1), row(2))
 }
 
-fn print_matrix(name: &str, m: &Matrix3<f64>) {
+fn print_matrix(o: &mut String, name: &str, m: &Matrix3<f64>) {
     for i in 0..3 {
         let lead = if i == 0 { name } else { "" };
-        println!(
+        out!(
+            o,
             "{lead:>8} [{:>15.9}, {:>15.9}, {:>15.9}]",
             m[(i, 0)],
             m[(i, 1)],
@@ -212,7 +221,8 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
     (m, s)
 }
 
-fn ellipsoid(a: &Args) -> Result<(), String> {
+fn ellipsoid(a: &Args) -> Result<String, String> {
+    let mut o = String::new();
     let rows = read_rows(&a.file, 3)?;
     let pts: Vec<Vector3<f64>> = rows
         .iter()
@@ -224,7 +234,8 @@ fn ellipsoid(a: &Args) -> Result<(), String> {
     let before = norm_stats(&pts, None).map_err(|e| e.to_string())?;
     let after = norm_stats(&pts, Some(&cal)).map_err(|e| e.to_string())?;
     if a.json {
-        println!(
+        out!(
+            o,
             "{{\"a\": {}, \"b\": [{:?}, {:?}, {:?}], \"norm_before\": {{\"mean\": {:?}, \"std\": {:?}}}, \"norm_after\": {{\"mean\": {:?}, \"std\": {:?}}}}}",
             json_matrix(&cal.a),
             cal.b.x,
@@ -236,20 +247,35 @@ fn ellipsoid(a: &Args) -> Result<(), String> {
             after.std
         );
     } else {
-        println!(
+        out!(
+            o,
             "ellipsoid calibration of {} ({} readings, {k} iterations): x^ = A x + B",
             a.file,
             pts.len()
         );
-        print_matrix("A", &cal.a);
-        println!(
+        print_matrix(&mut o, "A", &cal.a);
+        out!(
+            o,
             "{:>8} [{:>15.9}, {:>15.9}, {:>15.9}]",
-            "B", cal.b.x, cal.b.y, cal.b.z
+            "B",
+            cal.b.x,
+            cal.b.y,
+            cal.b.z
         );
-        println!("norm before: mean {:.6} std {:.6}", before.mean, before.std);
-        println!("norm after:  mean {:.6} std {:.6}", after.mean, after.std);
+        out!(
+            o,
+            "norm before: mean {:.6} std {:.6}",
+            before.mean,
+            before.std
+        );
+        out!(
+            o,
+            "norm after:  mean {:.6} std {:.6}",
+            after.mean,
+            after.std
+        );
     }
-    Ok(())
+    Ok(o)
 }
 
 /// Per-sample dip-angle error in degrees: angle(p_b, Rᵀ s_b) − angle(p_n, s_n).
@@ -269,7 +295,8 @@ fn dip_errors(
         .collect()
 }
 
-fn misalignment(a: &Args) -> Result<(), String> {
+fn misalignment(a: &Args) -> Result<String, String> {
+    let mut o = String::new();
     let rows = read_rows(&a.file, 6)?;
     let pb: Vec<Vector3<f64>> = rows
         .iter()
@@ -290,25 +317,28 @@ fn misalignment(a: &Args) -> Result<(), String> {
     let fail = |e: attitude::Error| format!("{}: misalignment failed: {e}", a.file);
     let m = solve_iterated(&pb, &sb, &p, &s, &cfg).map_err(fail)?;
     if a.json {
-        println!(
+        out!(
+            o,
             "{{\"r_mis\": {}, \"iterations\": {}, \"residual\": {:?}}}",
             json_matrix(&m.r_mis),
             m.iterations,
             m.residual
         );
-        return Ok(());
+        return Ok(o);
     }
     let before = dip_residual_rms(&pb, &sb, &p, &s, &Matrix3::identity()).map_err(fail)?;
     let (pu, su) = (normalize(&p).map_err(fail)?, normalize(&s).map_err(fail)?);
-    println!(
+    out!(
+        o,
         "misalignment of {} ({} samples; reference angle {:.4} deg, dip {:.4} deg)",
         a.file,
         pb.len(),
         pu.dot(&su).clamp(-1.0, 1.0).acos().to_degrees(),
         90.0 - pu.dot(&su).clamp(-1.0, 1.0).acos().to_degrees()
     );
-    print_matrix("R_mis", &m.r_mis);
-    println!(
+    print_matrix(&mut o, "R_mis", &m.r_mis);
+    out!(
+        o,
         "iterations {} ({}; last step {:.3e})",
         m.iterations,
         if m.converged {
@@ -319,20 +349,35 @@ fn misalignment(a: &Args) -> Result<(), String> {
         m.last_step
     );
     let angle = attitude::so3::rotation_angle_between(&m.r_mis, &Matrix3::identity()).to_degrees();
-    println!("rotation angle of R_mis {angle:.4} deg");
+    out!(o, "rotation angle of R_mis {angle:.4} deg");
     let (mb, sdb) = mean_std(&dip_errors(&pb, &sb, &p, &s, &Matrix3::identity()));
     let (ma, sda) = mean_std(&dip_errors(&pb, &sb, &p, &s, &m.r_mis));
-    println!(
+    out!(
+        o,
         "dip residual RMS (cosine): before {before:.6e} after {:.6e}",
         m.residual
     );
-    println!("dip angle error before: mean {mb:.5} deg std {sdb:.5} deg");
-    println!("dip angle error after:  mean {ma:.5} deg std {sda:.5} deg");
-    Ok(())
+    out!(
+        o,
+        "dip angle error before: mean {mb:.5} deg std {sdb:.5} deg"
+    );
+    out!(
+        o,
+        "dip angle error after:  mean {ma:.5} deg std {sda:.5} deg"
+    );
+    Ok(o)
+}
+
+fn run(args: &Args) -> Result<String, String> {
+    if args.mode == "ellipsoid" {
+        ellipsoid(args)
+    } else {
+        misalignment(args)
+    }
 }
 
 fn main() -> ExitCode {
-    let args = match parse_args() {
+    let args = match parse_args(std::env::args().skip(1)) {
         Ok(a) => a,
         Err(e) => {
             if !e.is_empty() {
@@ -342,16 +387,203 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let r = if args.mode == "ellipsoid" {
-        ellipsoid(&args)
-    } else {
-        misalignment(&args)
-    };
+    let r = run(&args);
     match r {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(text) => {
+            print!("{text}");
+            ExitCode::SUCCESS
+        }
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Run by `cargo test` (Cargo.toml sets `test = true` for this example).
+    use super::*;
+
+    fn tmp(name: &str, text: &str) -> String {
+        let p = std::env::temp_dir().join(format!("calibrate-test-{}-{name}", std::process::id()));
+        std::fs::write(&p, text).unwrap();
+        p.to_string_lossy().into_owned()
+    }
+
+    fn args(v: &[&str]) -> Result<Args, String> {
+        parse_args(v.iter().map(|s| s.to_string()))
+    }
+
+    fn data(name: &str) -> String {
+        format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"))
+    }
+
+    /// Extracts every number of a JSON text in order (enough to check our flat layouts).
+    fn numbers(json: &str) -> Vec<f64> {
+        json.split(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c)))
+            .filter(|t| !t.is_empty() && t.chars().any(|c| c.is_ascii_digit()))
+            .map(|t| t.parse().unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn reader_errors_name_the_line() {
+        let f = tmp("a", "x,y,z\n1,2,3\n\n4 5 abc\n");
+        assert_eq!(
+            read_rows(&f, 3).unwrap_err(),
+            format!("{f}:4: not a number: 'abc'")
+        );
+        let f = tmp("b", "1 2 3\n4, 5\n");
+        assert_eq!(
+            read_rows(&f, 3).unwrap_err(),
+            format!("{f}:2: expected at least 3 columns, found 2")
+        );
+        let f = tmp("c", "1 2 3 4 5 6\n1 2 3 4 5 6 7\n");
+        assert!(read_rows(&f, 6)
+            .unwrap_err()
+            .starts_with(&format!("{f}:2: 7 columns")));
+        let f = tmp("d", "# comment\n1 2 inf\n");
+        assert!(read_rows(&f, 3)
+            .unwrap_err()
+            .starts_with(&format!("{f}:2: value is not finite")));
+        let f = tmp("e", "a b c\n");
+        assert_eq!(read_rows(&f, 3).unwrap_err(), format!("{f}: no data lines"));
+        // Header, commas and whitespace mixed.
+        let f = tmp("f", "acc_x acc_y acc_z\n1, 2,3\n 4\t5 6 \n");
+        assert_eq!(
+            read_rows(&f, 3).unwrap(),
+            vec![vec![1.0, 2.0, 3.0], vec![4.0, 5.0, 6.0]]
+        );
+        assert!(read_rows("/nonexistent/file.csv", 3).is_err());
+    }
+
+    #[test]
+    fn argument_errors() {
+        assert!(args(&["ellipsoid"]).is_err());
+        assert!(args(&["misalignment", "f"]).is_err());
+        assert!(args(&["misalignment", "f", "--dip", "95"]).is_err());
+        assert!(args(&["misalignment", "f", "--primary-ref", "0,0,1"]).is_err());
+        assert!(args(&["misalignment", "f", "--dip", "60", "--primary-ref", "0,0,1"]).is_err());
+        assert!(args(&[
+            "misalignment",
+            "f",
+            "--primary-ref",
+            "0,0",
+            "--secondary-ref",
+            "1,0,0"
+        ])
+        .is_err());
+        assert!(args(&["ellipsoid", "f", "--iterations", "-3"]).is_err());
+        assert!(args(&["ellipsoid", "f", "--dip", "60"]).is_err());
+        assert!(args(&["foo", "f"]).is_err());
+        assert!(args(&[
+            "misalignment",
+            "f",
+            "--dip",
+            "60",
+            "--iterations",
+            "5",
+            "--json"
+        ])
+        .is_ok());
+    }
+
+    /// `--json` for ellipsoid: the key layout of the issue, numbers equal to the library's.
+    #[test]
+    fn ellipsoid_json() {
+        let f = tmp(
+            "h",
+            &std::fs::read_to_string(data("H_tumble_raw_counts.csv")).unwrap(),
+        );
+        let out = run(&args(&["ellipsoid", &f, "--json"]).unwrap()).unwrap();
+        let keys: Vec<&str> = out.split('"').skip(1).step_by(2).collect();
+        assert_eq!(
+            keys,
+            [
+                "a",
+                "b",
+                "norm_before",
+                "mean",
+                "std",
+                "norm_after",
+                "mean",
+                "std"
+            ]
+        );
+        assert!(out.starts_with("{\"a\": [[") && out.trim_end().ends_with("}}"));
+        let rows = read_rows(&f, 3).unwrap();
+        let pts: Vec<Vector3<f64>> = rows
+            .iter()
+            .map(|r| Vector3::new(r[0], r[1], r[2]))
+            .collect();
+        let c = calibrate_ellipsoid(&pts, 20).unwrap();
+        let after = norm_stats(&pts, Some(&c)).unwrap();
+        let n = numbers(&out);
+        assert_eq!(n.len(), 16);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert_eq!(n[3 * i + j], c.a[(i, j)]); // row-major
+            }
+        }
+        assert_eq!(&n[9..12], c.b.as_slice());
+        assert_eq!((n[14], n[15]), (after.mean, after.std));
+        // The text output has the statistics too.
+        let text = run(&args(&["ellipsoid", &f]).unwrap()).unwrap();
+        assert!(text.contains("norm before") && text.contains("norm after"));
+    }
+
+    /// `--json` for misalignment on the course's noise-free data: the key layout, a row-major
+    /// `r_mis` equal to the true misalignment (1e-14), and the iteration count.
+    #[test]
+    fn misalignment_json() {
+        let f = data("G_misalignment_data_sigma0.csv");
+        let a = args(&[
+            "misalignment",
+            &f,
+            "--primary-ref",
+            "0,0,1",
+            "--secondary-ref",
+            "0.47791776907117411,0.11184996887923965,0.87125437758885604",
+            "--json",
+        ])
+        .unwrap();
+        let out = run(&a).unwrap();
+        let keys: Vec<&str> = out.split('"').skip(1).step_by(2).collect();
+        assert_eq!(keys, ["r_mis", "iterations", "residual"]);
+        let n = numbers(&out);
+        assert_eq!(n.len(), 11);
+        let r_true = rexp_true();
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((n[3 * i + j] - r_true[(i, j)]).abs() < 1e-14);
+            }
+        }
+        assert!(n[9] > 100.0 && n[9] < 200.0 && n[10] < 1e-14);
+        // The cap is honoured.
+        let mut a = a;
+        a.iterations = Some(5);
+        assert_eq!(numbers(&run(&a).unwrap())[9], 5.0);
+        // --dip text mode runs and reports before/after.
+        let text = run(&args(&["misalignment", &f, "--dip", "60.6"]).unwrap()).unwrap();
+        assert!(text.contains("dip angle error before") && text.contains("after"));
+    }
+
+    fn rexp_true() -> Matrix3<f64> {
+        let r = [2f64, -3.0, 5.0].map(|x| x.to_radians());
+        attitude::so3::rexp(&Vector3::new(-r[0], -r[1], -r[2]), 1.0)
+    }
+
+    /// A degenerate file (all readings equal) is an error, not a panic.
+    #[test]
+    fn degenerate_file() {
+        let f = tmp(
+            "g",
+            "1 2 3 4 5 6\n1 2 3 4 5 6\n1 2 3 4 5 6\n1 2 3 4 5 6\n1 2 3 4 5 6\n",
+        );
+        let e = run(&args(&["misalignment", &f, "--dip", "60"]).unwrap()).unwrap_err();
+        assert!(e.contains("misalignment failed"), "{e}");
+        let e = run(&args(&["ellipsoid", &f]).unwrap()).unwrap_err();
+        assert!(e.contains("calibration failed"), "{e}");
     }
 }
