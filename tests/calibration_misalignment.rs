@@ -9,7 +9,7 @@ use attitude::calibration::misalignment::{
     dip_residual_rms, references_from_dip, solve_gauss_newton, solve_iterated, Misalignment,
     MisalignmentConfig,
 };
-use attitude::scalar::I8F24;
+use attitude::scalar::{I16F48, I8F24};
 use attitude::so3::{
     determinant, frobenius_norm, orthonormality_error, rexp, rotation_angle_between, Matrix3,
     Vector3,
@@ -176,7 +176,8 @@ fn g_sigma001_result_f64() {
 /// update falls below the tolerance leaves up to `tol·ρ/(1 − ρ) = 64 ε` unconverged (contraction
 /// ρ ≈ 0.8), and the rounding of one iteration (≈ 10 ε: two SVDs and a 100-term sum) is
 /// amplified by `1/(1 − ρ) = 5` in the fixed point: ≈ 115 ε. Asserted: 300 ε (f32 3.6e-5,
-/// I8F24 1.8e-5). Measured: f32 ≈ 70 ε, I8F24 ≈ 85 LSB, about 50 iterations each.
+/// I8F24 1.8e-5, I16F48 1.1e-12). Measured: f32 ≈ 75 ε, I8F24 ≈ 45–95 LSB (about 50
+/// iterations each), I16F48 ≈ 70 LSB (140 iterations).
 #[test]
 fn g_reduced_precision() {
     for sigma in ["0", "0.01"] {
@@ -184,7 +185,15 @@ fn g_reduced_precision() {
         let r64 = run::<f64>(&g, 1000, solve_iterated).r_mis;
         let m32 = run::<f32>(&g, 1000, solve_iterated);
         let mfx = run::<I8F24>(&g, 1000, solve_iterated);
+        let m48 = run::<I16F48>(&g, 1000, solve_iterated);
         for (name, r, it, conv, eps) in [
+            (
+                "I16F48",
+                to_f64(&m48.r_mis),
+                m48.iterations,
+                m48.converged,
+                I16F48::EPSILON_F64,
+            ),
             (
                 "f32",
                 to_f64(&m32.r_mis),
@@ -396,6 +405,15 @@ fn residual_before_and_after() {
     );
     assert!(before > 1e-2);
     assert!(m.residual < 1e-14);
+    // The aligned secondaries make the same angle with the primaries as the references
+    // (README check: ‖R_estᵀ s_meas − s_true‖ is 1.6e-15; here through the dip).
+    let c_ref = g.p_i.dot(&g.s_i);
+    for (p, s) in g.pb.iter().zip(&g.sb) {
+        let a = m.align(s);
+        assert!(
+            (p.dot(&a) / (attitude::so3::norm(p) * attitude::so3::norm(&a)) - c_ref).abs() < 1e-14
+        );
+    }
 }
 
 /// Bad inputs give typed errors, never a panic.

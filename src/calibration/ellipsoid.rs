@@ -161,7 +161,8 @@ fn solve_spd4<T: Real>(m: &[[T; 4]; 4], rhs: &[[T; 3]; 4]) -> Option<[[T; 3]; 4]
 
 /// Ellipsoid calibration of `points` (raw readings, any unit) with `iterations` iterations of
 /// the Dorveaux least-squares step (see the [module docs](self); the course uses
-/// [`DEFAULT_ITERATIONS`]). The result maps the readings to unit norm.
+/// [`DEFAULT_ITERATIONS`]). The result maps the readings to unit norm. `iterations = 0` returns
+/// the centring alone (`A = I`, `B = −mean`).
 ///
 /// # Errors
 /// [`Error::TooFewObservations`] for fewer than 4 points, [`Error::NonFinite`] for invalid

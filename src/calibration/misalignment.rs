@@ -17,14 +17,17 @@
 //!    measured `s_meas,k`.
 //!
 //! It stops when `‖R − R_old‖_F < tolerance` or at the iteration cap. Convergence is linear
-//! (about 0.8 per iteration on the course data; 163 iterations to `1e-15` in f64).
+//! (about 0.8 per iteration on the course data, which reaches `1e-15` in f64 after 160–162
+//! iterations here and 163 in the course's run; the error after a given number of iterations
+//! matches the course's to 1e-15).
 //!
 //! **Gauss–Newton solver** ([`solve_gauss_newton`], beyond the course). The dip is the only
 //! information, so every sample gives one scalar constraint
 //! `f_k(R) = p_b,k · (Rᵀ s_meas,k) − p_n · s_n = 0`. Writing the update as
 //! `R⁺ᵀ = expm(−[δ×]) Rᵀ` and `r_k = Rᵀ s_meas,k`, `f_k ≈ f_k + (p_b,k × r_k)·δ`: a 3-parameter
-//! linear least-squares step `δ = −(JᵀJ)⁻¹Jᵀf`, repeated to convergence (a few iterations
-//! instead of ~160). On noise-free data both solvers are exact; on noisy data they are two
+//! linear least-squares step `δ = −(JᵀJ)⁻¹Jᵀf`, repeated to convergence: 4–8 iterations
+//! instead of ~160, each as cheap as one of the iterated solver's without its 100 per-sample
+//! SVDs (measured on the course data, release build: about 300× faster in every scalar type). On noise-free data both solvers are exact; on noisy data they are two
 //! slightly different estimators of the same quantity (mean errors 0.204° and 0.203° over 20
 //! seeds in the course's setting).
 
@@ -121,6 +124,13 @@ pub struct Misalignment<T> {
     pub last_step: T,
     /// RMS of the dip residuals `p̂_b,k · (R_misᵀ ŝ_meas,k) − p̂_n · ŝ_n` (see [`dip_residual_rms`]).
     pub residual: T,
+}
+
+impl<T: Real> Misalignment<T> {
+    /// The aligned secondary reading `R_misᵀ m` (what a filter should use).
+    pub fn align(&self, m: &Vector3<T>) -> Vector3<T> {
+        self.r_mis.transpose() * m
+    }
 }
 
 /// The inertial references for a magnetic dip (inclination) `dip` in radians, in the course's
