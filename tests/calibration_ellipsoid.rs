@@ -151,6 +151,39 @@ fn h_f32() {
     }
 }
 
+/// 32- and 64-bit fixed point on the H accelerometer data (in g, so the normal equations are of
+/// order one and fit I8F24's ±128). Bound: each term of the normal equations rounds by about one
+/// LSB (block sums keep every term's bits; CORDIC square roots 1–2 LSB), random over 1000 terms:
+/// √1000 ≈ 32 LSB in the means, through a system of condition O(few): asserted 200 LSB on `Ã`,
+/// `B̃` (I8F24 1.2e-5, I16F48 7e-13) and on the norm std computed in the type. Measured: I8F24
+/// 31 / 17 LSB, I16F48 26 / 15 LSB.
+#[test]
+fn h_fixed_point() {
+    use attitude::scalar::{I16F48, I8F24};
+    let (acc64, _) = h_points::<f64>();
+    let c64 = calibrate_ellipsoid(&acc64, 20).unwrap();
+    let s64 = norm_stats(&acc64, Some(&c64)).unwrap();
+    fn go<T: Real>(c64: &EllipsoidCalibration<f64>, s64: &NormStats<f64>) {
+        let (acc, _) = h_points::<T>();
+        let c = f64_cal(&calibrate_ellipsoid(&acc, 20).unwrap());
+        let (acc64, _) = h_points::<f64>();
+        let s = norm_stats(&acc64, Some(&c)).unwrap();
+        let st =
+            stats_f64(norm_stats(&acc, Some(&calibrate_ellipsoid(&acc, 20).unwrap())).unwrap());
+        let da = (c.a - c64.a).abs().max();
+        let db = (c.b - c64.b).abs().max();
+        let lsb = T::EPSILON_F64;
+        println!(
+            "{} accel: max|A - A64| {da:.2e} ({:.0} LSB), max|B - B64| {db:.2e} ({:.0} LSB), std {:.6} (f64 {:.6}; computed in {} {:.6})",
+            T::NAME, da / lsb, db / lsb, s.std, s64.std, T::NAME, st.1
+        );
+        assert!(da <= 200.0 * lsb && db <= 200.0 * lsb);
+        assert!((s.std - s64.std).abs() <= 200.0 * lsb && (st.1 - s64.std).abs() <= 200.0 * lsb);
+    }
+    go::<I8F24>(&c64, &s64);
+    go::<I16F48>(&c64, &s64);
+}
+
 /// Points of a noise-free ellipsoid (a Fibonacci sphere through a known distortion and offset,
 /// including a rotation): after calibration `|A x + B| = 1` to 1e-9 (the iteration converges
 /// linearly; 60 iterations are ample, 20 reach the course's 6e-10 on its own data). The rotation
@@ -224,7 +257,7 @@ fn bad_inputs() {
         norm_stats::<f64>(&[], None).err(),
         Some(Error::TooFewObservations)
     );
-    // Fixed point: the raw magnetometer sums overflow a Q8.24 format and are reported.
+    // Fixed point: raw magnetometer readings in uT (squares up to 1e4) overflow Q8.24 (±128).
     let (_, mag) = h_points::<attitude::scalar::I8F24>();
     assert_eq!(calibrate_ellipsoid(&mag, 20).err(), Some(Error::Saturated));
 }

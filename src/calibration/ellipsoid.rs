@@ -26,14 +26,18 @@
 //! object for a magnetometer) biases the fit; the method is plain least squares, not robust to
 //! outliers.
 //!
-//! Runs in any [`Real`]; f64 and f32 are the intended types (the sums of squares of raw readings
-//! saturate small fixed-point formats, reported as [`Error::Saturated`]).
+//! Runs in any [`Real`]; f64 and f32 are the intended types. The normal equations are formed as
+//! means (`1/n`-scaled block sums), so fixed point works for readings of order one (e.g. an
+//! accelerometer in g in I8F24); raw readings whose squares exceed the format's range (a
+//! magnetometer in µT in I8F24, ±128) give [`Error::Saturated`].
 
 // Small dense matrices: index loops read like the formulas.
 #![allow(clippy::needless_range_loop)]
 
+use super::BlockMean;
 use crate::so3::{is_valid_matrix, is_valid_vector, norm, Matrix3, Vector3};
 use crate::{Error, Real};
+use nalgebra::{Matrix4, Matrix4x3, Vector4};
 
 /// The course's number of iterations.
 pub const DEFAULT_ITERATIONS: usize = 20;
@@ -78,22 +82,24 @@ pub fn norm_stats<T: Real>(
         Some(c) => norm(&c.apply(x)),
         None => norm(x),
     };
-    // Weights 1/n and 1/(n − 1) per term: no sum exceeds the data's own scale (fixed point).
-    let n = points.len() as f64;
-    let (w, w1) = (T::from_f64(1.0 / n), T::from_f64(1.0 / (n - 1.0)));
-    let mut mean = T::zero();
+    // Block means (see `BlockMean`): no sum exceeds the data's own scale (fixed point) and each
+    // term keeps its resolution.
+    let n = points.len();
+    let mut mean = BlockMean::<T, T>::new(T::zero(), n);
     for x in points {
         if !is_valid_vector(x) {
             return Err(Error::NonFinite);
         }
-        mean += f(x) * w;
+        mean.add(f(x), T::zero());
     }
-    let mut var = T::zero();
+    let mean = mean.finish();
+    let w1 = T::from_f64(1.0 / (n as f64 - 1.0));
+    let mut var = BlockMean::<T, T>::with_weight(T::zero(), w1);
     for x in points {
         let d = f(x) - mean;
-        var += d * d * w1;
+        var.add(d * d, T::zero());
     }
-    let std = var.sqrt();
+    let std = var.finish().sqrt();
     if !mean.is_valid() || !std.is_valid() {
         return Err(Error::Saturated);
     }
@@ -205,34 +211,30 @@ pub fn calibrate_ellipsoid<T: Real>(
     let mut at: Matrix3<T> = Matrix3::identity();
     let mut bt = -mean;
     for _ in 0..iterations {
-        let mut m = [[T::zero(); 4]; 4];
-        let mut rhs = [[T::zero(); 3]; 4];
+        // Normal equations scaled by 1/n (block means: fixed point keeps every term's bits).
+        let (zm, zr) = (Matrix4::<T>::zeros(), Matrix4x3::<T>::zeros());
+        let mut m = BlockMean::<T, _>::new(zm, points.len());
+        let mut rhs = BlockMean::<T, _>::new(zr, points.len());
         for y in points {
             let p = at * y + bt;
             let r = norm(&p);
+            if !is_valid_vector(&p) || !r.is_valid() {
+                return Err(Error::Saturated);
+            }
             if !(r > T::zero()) {
                 return Err(Error::ZeroVector);
             }
-            let z = [p.x, p.y, p.z, T::one()];
-            let t = [p.x / r, p.y / r, p.z / r];
-            for i in 0..4 {
-                for j in i..4 {
-                    m[i][j] += z[i] * z[j];
-                }
-                for c in 0..3 {
-                    rhs[i][c] += z[i] * t[c];
-                }
-            }
+            let z = Vector4::new(p.x, p.y, p.z, T::one());
+            let t = Vector3::new(p.x / r, p.y / r, p.z / r);
+            m.add(z * z.transpose(), zm);
+            rhs.add(z * t.transpose(), zr);
         }
-        for i in 0..4 {
-            for j in 0..i {
-                m[i][j] = m[j][i];
-            }
-        }
-        if !m.iter().flatten().all(|v| v.is_valid()) || !rhs.iter().flatten().all(|v| v.is_valid())
-        {
+        let (m, rhs) = (m.finish(), rhs.finish());
+        if !m.iter().all(|v| v.is_valid()) || !rhs.iter().all(|v| v.is_valid()) {
             return Err(Error::Saturated);
         }
+        let m = [0, 1, 2, 3].map(|i| [0, 1, 2, 3].map(|j| m[(i, j)]));
+        let rhs = [0, 1, 2, 3].map(|i| [0, 1, 2].map(|j| rhs[(i, j)]));
         let x = solve_spd4(&m, &rhs).ok_or(Error::Degenerate)?;
         // Row c of [A | B] is column c of X.
         let a = Matrix3::from_fn(|c, j| x[j][c]);

@@ -34,50 +34,11 @@
 // Small dense matrices: index loops read like the formulas.
 #![allow(clippy::needless_range_loop)]
 
+use super::BlockMean;
 use crate::so3::{frobenius_norm, is_valid_vector, normalize, rexp, Matrix3, Vector3};
 use crate::wahba::problem::spans_two_directions;
 use crate::wahba::rotation_from_profile_svd;
 use crate::{Error, Real};
-
-/// The mean `(1/n) Σ x_k` accumulated in blocks: up to [`BLOCK`] terms are summed unscaled, then
-/// the block sum is scaled by `1/n` and added to the total. Each term keeps the full resolution of
-/// the type (in fixed point, scaling every term by a small `1/n` first would round away most of
-/// its bits), and no partial sum exceeds `BLOCK` times the largest term.
-struct BlockMean<T, M> {
-    total: M,
-    partial: M,
-    count: usize,
-    w: T,
-}
-
-/// Terms per block of [`BlockMean`] (partial sums of unit-size terms stay below 16).
-const BLOCK: usize = 16;
-
-impl<T: Real, M: Copy + core::ops::AddAssign + core::ops::Mul<T, Output = M>> BlockMean<T, M> {
-    fn new(zero: M, n: usize) -> Self {
-        BlockMean {
-            total: zero,
-            partial: zero,
-            count: 0,
-            w: T::from_f64(1.0 / n as f64),
-        }
-    }
-    fn add(&mut self, x: M, zero: M) {
-        self.partial += x;
-        self.count += 1;
-        if self.count == BLOCK {
-            self.total += self.partial * self.w;
-            self.partial = zero;
-            self.count = 0;
-        }
-    }
-    fn finish(mut self) -> M {
-        if self.count > 0 {
-            self.total += self.partial * self.w;
-        }
-        self.total
-    }
-}
 
 /// Stopping rule of the misalignment solvers.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -236,14 +197,13 @@ fn residual_rms<T: Real>(
     if big == T::zero() {
         return big;
     }
-    // Mean of the squares with the weight 1/n per term (no sum that could exceed a fixed-point
-    // range, and 1/n instead of n, which a 32-bit fixed format cannot hold for n > 127).
-    let w = T::from_f64(1.0 / primary.len() as f64);
-    let mut acc = T::zero();
+    // Mean of the squares (block mean: no sum that could exceed a fixed-point range).
+    let mut acc = BlockMean::<T, T>::new(T::zero(), primary.len());
     for (p, s) in primary.iter().zip(secondary) {
         let q = residual(p, s) / big;
-        acc += q * q * w;
+        acc.add(q * q, T::zero());
     }
+    let acc = acc.finish();
     big * acc.sqrt()
 }
 
