@@ -129,7 +129,7 @@ fn h_iteration_profile() {
 /// f32 on the H data. Bound: the normal equations accumulate 1000 points (relative rounding
 /// ≈ √1000 ε ≈ 4e-6) and their condition number after Jacobi scaling is O(10), so `Ã` (relative
 /// to `max|Ã|`) and `B̃` (output units, |B̃| ≈ 0.5–1) are good to ~4e-5; asserted 5e-5 on both and
-/// 1e-5 on the norm std. Measured: 1.6e-6, 7.5e-7, < 1e-6.
+/// 1e-5 on the norm std. Measured: 2.4e-7 / 5.9e-8 (accel), 1.5e-7 / 5.4e-8 (mag), std < 1e-6.
 #[test]
 fn h_f32() {
     let (acc64, mag64) = h_points::<f64>();
