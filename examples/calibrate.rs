@@ -21,11 +21,12 @@
 //!   the iteration cap (default 1000). Prints `R_mis` (measured secondary = `R_mis` · true; align
 //!   with `R_misᵀ m`), the iterations, the RMS dip residual, and the dip-angle error statistics
 //!   before and after. JSON: `{"r_mis": [[..],[..],[..]] (row-major), "iterations": n,
-//!   "residual": x}`.
+//!   "residual": x}`. `--solver gauss-newton` uses the faster Gauss–Newton solver of the same
+//!   problem instead of the course's iterated one (default `iterated`).
 
 use attitude::calibration::ellipsoid::{calibrate_ellipsoid, norm_stats, DEFAULT_ITERATIONS};
 use attitude::calibration::misalignment::{
-    dip_residual_rms, references_from_dip, solve_iterated, MisalignmentConfig,
+    dip_residual_rms, references_from_dip, solve_gauss_newton, solve_iterated, MisalignmentConfig,
 };
 use attitude::so3::{normalize, Matrix3, Vector3};
 use std::fmt::Write as _;
@@ -40,7 +41,7 @@ macro_rules! out {
 
 const USAGE: &str = "usage:
   calibrate ellipsoid FILE [--iterations K] [--json]
-  calibrate misalignment FILE (--dip DEG | --primary-ref X,Y,Z --secondary-ref X,Y,Z) [--iterations N] [--json]";
+  calibrate misalignment FILE (--dip DEG | --primary-ref X,Y,Z --secondary-ref X,Y,Z) [--iterations N] [--solver iterated|gauss-newton] [--json]";
 
 struct Args {
     mode: String,
@@ -50,6 +51,7 @@ struct Args {
     dip: Option<f64>,
     primary_ref: Option<Vector3<f64>>,
     secondary_ref: Option<Vector3<f64>>,
+    gauss_newton: bool,
 }
 
 fn parse_vec(s: &str, what: &str) -> Result<Vector3<f64>, String> {
@@ -75,6 +77,7 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
         dip: None,
         primary_ref: None,
         secondary_ref: None,
+        gauss_newton: false,
     };
     while let Some(arg) = it.next() {
         let mut value = |name: &str| it.next().ok_or(format!("{name} needs a value"));
@@ -105,6 +108,11 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
             "--secondary-ref" => {
                 a.secondary_ref = Some(parse_vec(&value("--secondary-ref")?, "--secondary-ref")?)
             }
+            "--solver" => match value("--solver")?.as_str() {
+                "iterated" => a.gauss_newton = false,
+                "gauss-newton" => a.gauss_newton = true,
+                v => return Err(format!("--solver: iterated or gauss-newton, got '{v}'")),
+            },
             "-h" | "--help" => return Err(String::new()),
             s if s.starts_with("--") => return Err(format!("unknown option {s}")),
             _ => pos.push(arg),
@@ -119,6 +127,9 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
         "ellipsoid" => {
             if a.dip.is_some() || a.primary_ref.is_some() || a.secondary_ref.is_some() {
                 return Err("ellipsoid takes no references".into());
+            }
+            if a.gauss_newton {
+                return Err("--solver applies to misalignment only".into());
             }
         }
         "misalignment" => {
@@ -315,7 +326,12 @@ fn misalignment(a: &Args) -> Result<String, String> {
         cfg.max_iterations = n;
     }
     let fail = |e: attitude::Error| format!("{}: misalignment failed: {e}", a.file);
-    let m = solve_iterated(&pb, &sb, &p, &s, &cfg).map_err(fail)?;
+    let m = if a.gauss_newton {
+        solve_gauss_newton(&pb, &sb, &p, &s, &cfg)
+    } else {
+        solve_iterated(&pb, &sb, &p, &s, &cfg)
+    }
+    .map_err(fail)?;
     if a.json {
         out!(
             o,
@@ -477,6 +493,8 @@ mod tests {
         assert!(args(&["ellipsoid", "f", "--iterations", "-3"]).is_err());
         assert!(args(&["ellipsoid", "f", "--dip", "60"]).is_err());
         assert!(args(&["foo", "f"]).is_err());
+        assert!(args(&["misalignment", "f", "--dip", "60", "--solver", "newton"]).is_err());
+        assert!(args(&["ellipsoid", "f", "--solver", "gauss-newton"]).is_err());
         assert!(args(&[
             "misalignment",
             "f",
@@ -564,6 +582,16 @@ mod tests {
         let mut a = a;
         a.iterations = Some(5);
         assert_eq!(numbers(&run(&a).unwrap())[9], 5.0);
+        // Gauss–Newton: the same answer on noise-free data, in a few iterations.
+        a.iterations = None;
+        a.gauss_newton = true;
+        let n = numbers(&run(&a).unwrap());
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((n[3 * i + j] - r_true[(i, j)]).abs() < 1e-14);
+            }
+        }
+        assert!(n[9] < 10.0);
         // --dip text mode runs and reports before/after.
         let text = run(&args(&["misalignment", &f, "--dip", "60.6"]).unwrap()).unwrap();
         assert!(text.contains("dip angle error before") && text.contains("after"));
