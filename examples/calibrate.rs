@@ -432,7 +432,7 @@ mod tests {
     }
 
     fn data(name: &str) -> String {
-        format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"))
+        format!("{}/tests/data/course/{name}", env!("CARGO_MANIFEST_DIR"))
     }
 
     /// Extracts every number of a JSON text in order (enough to check our flat layouts).

@@ -1,5 +1,6 @@
-//! Ellipsoid calibration against the course reference outputs (files H, copied to tests/data;
-//! see tests/data/README.md), noise-free synthetic ellipsoids, and the real BNO055 tumble data.
+//! Ellipsoid calibration against the course reference outputs (files H, copied to
+//! tests/data/course; see tests/data/course/README.md), noise-free synthetic ellipsoids, and the
+//! real BNO055 tumble data.
 //!
 //! The BNO055 test reads `../shared/data/bno055` (no license, not copied here); it prints a note
 //! and returns when that folder is absent.
@@ -21,7 +22,7 @@ fn read_csv(path: &str) -> Vec<Vec<f64>> {
 
 fn data(name: &str) -> Vec<Vec<f64>> {
     read_csv(&format!(
-        "{}/tests/data/{}",
+        "{}/tests/data/course/{}",
         env!("CARGO_MANIFEST_DIR"),
         name
     ))

@@ -1,5 +1,6 @@
-//! Misalignment solvers against the course reference outputs (files G, copied to tests/data from
-//! `../shared/data/course`; see tests/data/README.md) and against closed-form properties.
+//! Misalignment solvers against the course reference outputs (files G, copied to
+//! tests/data/course from `../shared/data/course`; see tests/data/course/README.md) and against
+//! closed-form properties.
 //!
 //! Oracles: the course's `AlignPrimarySecondary` convergence profile (`err_frob` after 1, 2, 5,
 //! … iterations) and its converged estimate; invariance to the declination; the Gauss–Newton
@@ -17,7 +18,7 @@ use attitude::so3::{
 use attitude::{Error, Real};
 
 fn read_csv(name: &str) -> Vec<Vec<f64>> {
-    let path = format!("{}/tests/data/{}", env!("CARGO_MANIFEST_DIR"), name);
+    let path = format!("{}/tests/data/course/{}", env!("CARGO_MANIFEST_DIR"), name);
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     text.lines()
         .skip(1)
