@@ -25,8 +25,8 @@ fn pairs_of<T: Real>(src: &[Vector3<f64>], r: &Matrix3<f64>, w: &[f64]) -> Vec<W
         .zip(w)
         .map(|(s, w)| {
             WeightedPair::new(
-                s.map(T::from_f64),
                 (r * s).map(T::from_f64),
+                s.map(T::from_f64),
                 T::from_f64(*w),
             )
         })
@@ -128,7 +128,7 @@ fn svd_reconstructs() {
 fn triad_is_the_limit_of_dominant_weight() {
     let r = rexp(&Vector3::new(-0.4, 0.9, 0.2), 1.0);
     let (b1, b2) = (Vector3::new(0.0, 0.0, 1.0), Vector3::new(0.48, 0.11, 0.87));
-    // Noisy targets: the pairs do not agree on one rotation.
+    // Noisy body vectors: the pairs do not agree on one rotation.
     let e1 = r * b1 + Vector3::new(0.01, -0.02, 0.005);
     let e2 = r * b2 + Vector3::new(-0.03, 0.01, 0.02);
     let triad1 = triad_reference(&b1, &b2, &e1, &e2);
@@ -140,7 +140,7 @@ fn triad_is_the_limit_of_dominant_weight() {
         for k in 1..=9 {
             let eps = 10f64.powi(-k);
             let (w1, w2) = if anchor == 1 { (1.0, eps) } else { (eps, 1.0) };
-            let pairs = [WeightedPair::new(b1, e1, w1), WeightedPair::new(b2, e2, w2)];
+            let pairs = [WeightedPair::new(e1, b1, w1), WeightedPair::new(e2, b2, w2)];
             let ds = frobenius_norm(&(solve_svd(&pairs).unwrap() - triad));
             let dq = frobenius_norm(&(solve_q_method_dcm(&pairs).unwrap() - triad));
             println!(
@@ -170,19 +170,19 @@ fn degenerate<T: Real>() {
     let one = T::one();
     let a = v(1.0, 0.0, 0.0);
     let b = v(0.0, 1.0, 0.0);
-    let ok = [WeightedPair::new(a, b, one), WeightedPair::new(b, a, one)];
+    let ok = [WeightedPair::new(b, a, one), WeightedPair::new(a, b, one)];
     let svd_q = |p: &[WeightedPair<T>]| (solve_svd(p).err(), solve_q_method(p).err());
     assert_eq!(svd_q(&ok), (None, None));
     let e = |x| (Some(x), Some(x));
     assert_eq!(svd_q(&ok[..1]), e(Error::TooFewObservations));
     assert_eq!(svd_q(&[]), e(Error::TooFewObservations));
-    // Parallel (and anti-parallel) sources, or parallel targets.
+    // Parallel (and anti-parallel) references, or parallel body vectors.
     let par = [
-        WeightedPair::new(a, b, one),
-        WeightedPair::new(a * T::from_f64(-2.0), a, one),
+        WeightedPair::new(b, a, one),
+        WeightedPair::new(a, a * T::from_f64(-2.0), one),
     ];
     assert_eq!(svd_q(&par), e(Error::ParallelVectors));
-    let par = [WeightedPair::new(a, b, one), WeightedPair::new(b, b, one)];
+    let par = [WeightedPair::new(b, a, one), WeightedPair::new(b, b, one)];
     assert_eq!(svd_q(&par), e(Error::ParallelVectors));
     // Weights: zero, negative, non-finite / saturated.
     for w in [
@@ -191,18 +191,18 @@ fn degenerate<T: Real>() {
         T::from_f64(f64::INFINITY),
         T::from_f64(f64::NEG_INFINITY),
     ] {
-        let p = [WeightedPair::new(a, b, one), WeightedPair::new(b, a, w)];
+        let p = [WeightedPair::new(b, a, one), WeightedPair::new(a, b, w)];
         assert_eq!(svd_q(&p), e(Error::InvalidWeight), "{}", T::NAME);
     }
     // Zero and non-finite vectors.
     let p = [
-        WeightedPair::new(a, b, one),
-        WeightedPair::new(v(0.0, 0.0, 0.0), a, one),
+        WeightedPair::new(b, a, one),
+        WeightedPair::new(a, v(0.0, 0.0, 0.0), one),
     ];
     assert_eq!(svd_q(&p), e(Error::ZeroVector));
     let p = [
-        WeightedPair::new(a, b, one),
-        WeightedPair::new(b, v(f64::NAN, 0.0, 0.0), one),
+        WeightedPair::new(b, a, one),
+        WeightedPair::new(v(f64::NAN, 0.0, 0.0), b, one),
     ];
     let nan = if T::NAME == "f64" || T::NAME == "f32" {
         Error::NonFinite
@@ -211,14 +211,14 @@ fn degenerate<T: Real>() {
         Error::ZeroVector
     };
     assert_eq!(svd_q(&p), e(nan));
-    // Rank 2 but the targets are a mirror image of the sources across the plane they span...
-    // is still a unique rotation (σ₃ = 0); a rank-3 mirror image with equal weights is not:
-    // B = diag(1, 1, −1)/3 has two optimal rotations (π about x or about y).
+    // A mirror image: body vectors = the references reflected through the xy plane, equal
+    // weights. B = diag(1, 1, −1)/3: σ₂ + dσ₃ = 0, tr(R B) ≤ 1/3 is reached by I, by π about x,
+    // by π about y, … (K's top eigenvalue is triple): no unique optimum.
     let c = v(0.0, 0.0, 1.0);
     let mirror = [
         WeightedPair::new(a, a, one),
         WeightedPair::new(b, b, one),
-        WeightedPair::new(c, -c, one),
+        WeightedPair::new(-c, c, one),
     ];
     assert_eq!(svd_q(&mirror), e(Error::Degenerate));
     // The profile itself: B = 0 is refused.
@@ -289,7 +289,7 @@ proptest! {
             let Some(b) = unit(*b) else { continue };
             let e = r * b + Vector3::new(n[0], n[1], n[2]);
             if normalize(&e).is_err() { continue; }
-            pairs.push(WeightedPair::new(b, e, *w));
+            pairs.push(WeightedPair::new(e, b, *w));
         }
         let bmat = match attitude_profile(&pairs) {
             Ok(b) => b,
@@ -306,7 +306,7 @@ proptest! {
         prop_assert!((determinant(&rs) - 1.0).abs() <= 1e-14);
         prop_assert!((determinant(&rq) - 1.0).abs() <= 1e-14);
         let loss = |m: &Matrix3<f64>| pairs.iter().map(|p| {
-            let (b, e) = (normalize(&p.source).unwrap(), normalize(&p.target).unwrap());
+            let (b, e) = (normalize(&p.reference).unwrap(), normalize(&p.body).unwrap());
             { let d = e - m * b; p.weight * d.dot(&d) }
         }).sum::<f64>();
         prop_assert!(loss(&rs) <= loss(&r) + 1e-12);
@@ -335,8 +335,8 @@ proptest! {
             Ok(())
         }
         let p64: Vec<_> = vecs.iter().map(|v| (pick(v, 0), pick(v, 1), v.3)).collect();
-        check::<f32>(&p64.iter().map(|(a, b, w)| WeightedPair::new(a.map(|x| x as f32), b.map(|x| x as f32), *w as f32)).collect::<Vec<_>>())?;
-        check::<I8F24>(&p64.iter().map(|(a, b, w)| WeightedPair::new(a.map(I8F24::from_f64), b.map(I8F24::from_f64), I8F24::from_f64(*w))).collect::<Vec<_>>())?;
+        check::<f32>(&p64.iter().map(|(a, b, w)| WeightedPair::new(b.map(|x| x as f32), a.map(|x| x as f32), *w as f32)).collect::<Vec<_>>())?;
+        check::<I8F24>(&p64.iter().map(|(a, b, w)| WeightedPair::new(b.map(I8F24::from_f64), a.map(I8F24::from_f64), I8F24::from_f64(*w))).collect::<Vec<_>>())?;
     }
 
     /// Noise-free random problems: both solvers return the truth to 1e-13 (f64).
@@ -347,7 +347,7 @@ proptest! {
     ) {
         let r = rexp(&Vector3::new(rv[0], rv[1], rv[2]), 1.0);
         let pairs: Vec<_> = vecs.iter()
-            .filter_map(|(b, w)| unit(*b).map(|b| WeightedPair::new(b, r * b, *w)))
+            .filter_map(|(b, w)| unit(*b).map(|b| WeightedPair::new(r * b, b, *w)))
             .collect();
         // Skip nearly parallel draws: the rotation about the common axis is ill-conditioned.
         let bmat = match attitude_profile(&pairs) { Ok(b) => b, Err(_) => return Ok(()) };

@@ -1,8 +1,8 @@
-//! Wahba's problem: the rotation that best maps weighted source vectors onto target vectors.
+//! Wahba's problem: the rotation that best maps weighted reference vectors onto body vectors.
 //!
 //! Convention (course `whabaSVD`): minimise `Σ w_k |e_k − R b_k|²` over rotations (`det R = +1`);
-//! `R` maps the sources `b_k` onto the targets `e_k`. For attitude with this crate's DCM
-//! (`v_b = R v_n`) the sources are NED references and the targets body readings.
+//! `R` maps the references `b_k` onto the body vectors `e_k`. For attitude with this crate's DCM
+//! (`v_b = R v_n`) the references are NED directions and the body vectors the readings.
 //!
 //! * [`problem`]: [`WeightedPair`], the attitude profile matrix and the degeneracy checks.
 //! * [`svd`]: a 3×3 Jacobi SVD for any [`Real`](crate::Real) and the SVD solution.

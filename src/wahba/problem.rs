@@ -2,9 +2,9 @@
 //!
 //! Given pairs `(b_k, e_k)` with weights `w_k > 0`, find the rotation `R` (`det R = +1`) that
 //! minimises `L(R) = Σ_k w_k |e_k − R b_k|²` (the course's `whabaSVD` convention: `R` maps the
-//! *source* vectors `b_k` onto the *target* vectors `e_k`). For attitude determination with this
-//! crate's DCM (`v_b = R v_n`), the sources are the NED reference directions and the targets the
-//! body readings. With unit vectors `L(R) = 2 Σ w_k − 2 tr(R B)`, where
+//! vectors `b_k` onto the vectors `e_k`). Here `b_k` is a pair's `reference` and `e_k` its `body`
+//! vector: for attitude determination with this crate's DCM (`v_b = R v_n`), the NED reference
+//! directions and the body readings. With unit vectors `L(R) = 2 Σ w_k − 2 tr(R B)`, where
 //!
 //! `B = Σ_k ŵ_k b̂_k ê_kᵀ` (the attitude profile matrix, weights normalised to `Σ ŵ_k = 1`),
 //!
@@ -14,33 +14,37 @@
 //! [`Error::TooFewObservations`] (fewer than two pairs), [`Error::InvalidWeight`] (a weight that is
 //! zero, negative or not finite), [`Error::NonFinite`] (a non-finite or saturated component),
 //! [`Error::ZeroVector`] (a vector that cannot be normalised), [`Error::ParallelVectors`] (the
-//! sources, or the targets, span fewer than two independent directions, or `B` has rank < 2),
-//! [`Error::Degenerate`] (rank 2 but the optimum is not unique, e.g. the targets are a mirror
-//! image of the sources).
+//! references, or the body vectors, span fewer than two independent directions, or `B` has
+//! rank < 2), [`Error::Degenerate`] (the optimum is not unique, e.g. the body vectors are a
+//! mirror image of the references).
 
 use crate::so3::{is_valid_vector, normalize, Matrix3, Vector3};
 use crate::{Error, Real};
 
-/// One observation of Wahba's problem: the rotation sought maps `source` onto `target`, and the
-/// pair counts with `weight` in the loss `Σ w |target − R source|²`.
+/// One weighted observation of Wahba's problem: the rotation sought maps `reference` onto
+/// `body`, and the pair counts with `weight` in the loss `Σ w |body − R reference|²` (the same
+/// roles and order as TRIAD's `VectorPair`: `body ≈ R reference`, `R` NED → body). In the
+/// course's `whabaSVD` naming, `reference` is `b` (the vector to rotate), `body` is `e`.
 ///
 /// The vectors are directions: any length is accepted and normalised (a zero vector is an error).
+/// Nothing requires them to be NED and body vectors: any two frames work (the misalignment solver
+/// maps body vectors onto body vectors).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WeightedPair<T> {
+    /// The observation, `e_k ≈ R b_k` (for attitude: the body reading).
+    pub body: Vector3<T>,
     /// The vector to rotate, `b_k` (for attitude: the NED reference direction).
-    pub source: Vector3<T>,
-    /// The vector it should land on, `e_k ≈ R b_k` (for attitude: the body reading).
-    pub target: Vector3<T>,
+    pub reference: Vector3<T>,
     /// Relative weight `w_k > 0` (e.g. `1/σ_k²`); only ratios matter.
     pub weight: T,
 }
 
 impl<T: Real> WeightedPair<T> {
-    /// A pair mapping `source` onto `target` with weight `weight`.
-    pub fn new(source: Vector3<T>, target: Vector3<T>, weight: T) -> Self {
+    /// A pair with `body ≈ R reference`, weighted by `weight`.
+    pub fn new(body: Vector3<T>, reference: Vector3<T>, weight: T) -> Self {
         WeightedPair {
-            source,
-            target,
+            body,
+            reference,
             weight,
         }
     }
@@ -72,13 +76,13 @@ pub(crate) fn spans_two_directions<T: Real, I: Iterator<Item = Vector3<T>>>(mut 
 ///
 /// # Errors
 /// See the [module documentation](self): `TooFewObservations`, `InvalidWeight`, `NonFinite`,
-/// `ZeroVector`, `ParallelVectors` (sources or targets all parallel).
+/// `ZeroVector`, `ParallelVectors` (references or body vectors all parallel).
 ///
 /// ```
 /// use attitude::so3::Vector3;
 /// use attitude::wahba::{attitude_profile, WeightedPair};
 /// let pairs = [
-///     WeightedPair::new(Vector3::x(), Vector3::y(), 1.0),
+///     WeightedPair::new(Vector3::y(), Vector3::x(), 1.0),
 ///     WeightedPair::new(Vector3::z(), Vector3::z(), 3.0),
 /// ];
 /// let b = attitude_profile(&pairs).unwrap();
@@ -92,7 +96,7 @@ pub fn attitude_profile<T: Real>(pairs: &[WeightedPair<T>]) -> Result<Matrix3<T>
     // Pass 1: validate, and find the total weight.
     let mut max_w = T::zero();
     for p in pairs {
-        if !is_valid_vector(&p.source) || !is_valid_vector(&p.target) {
+        if !is_valid_vector(&p.reference) || !is_valid_vector(&p.body) {
             return Err(Error::NonFinite);
         }
         if !p.weight.is_valid() || !(p.weight > T::zero()) {
@@ -111,22 +115,22 @@ pub fn attitude_profile<T: Real>(pairs: &[WeightedPair<T>]) -> Result<Matrix3<T>
     if !total.is_valid() || !(total > T::zero()) {
         return Err(Error::InvalidWeight);
     }
-    // A zero source is reported by pass 2; here it only reads as the zero vector.
+    // A zero reference is reported by pass 2; here it only reads as the zero vector.
     let src_span = spans_two_directions(
         pairs
             .iter()
-            .map(|p| normalize(&p.source).unwrap_or_else(|_| Vector3::zeros())),
+            .map(|p| normalize(&p.reference).unwrap_or_else(|_| Vector3::zeros())),
     );
-    // Pass 2: accumulate B (and find zero targets / parallel targets on the way).
+    // Pass 2: accumulate B (and find zero / parallel body vectors on the way).
     let mut b = Matrix3::zeros();
-    let mut first_target: Option<Vector3<T>> = None;
+    let mut first_body: Option<Vector3<T>> = None;
     let mut tgt_span = false;
     let tol = degeneracy_threshold::<T>();
     for p in pairs {
-        let s = normalize(&p.source)?;
-        let e = normalize(&p.target)?;
-        match first_target {
-            None => first_target = Some(e),
+        let s = normalize(&p.reference)?;
+        let e = normalize(&p.body)?;
+        match first_body {
+            None => first_body = Some(e),
             Some(a) => {
                 let c = a.cross(&e);
                 if c.x.abs() > tol || c.y.abs() > tol || c.z.abs() > tol {

@@ -1,7 +1,7 @@
 //! Davenport's q-method: the optimal quaternion is the eigenvector of the largest eigenvalue of
 //! a symmetric 4×4 matrix, found here by cyclic Jacobi rotations written for [`Real`].
 //!
-//! With the attitude profile `B = Σ ŵ_k b_k e_kᵀ` (sources `b`, targets `e`; see
+//! With the attitude profile `B = Σ ŵ_k b_k e_kᵀ` (references `b`, body vectors `e`; see
 //! [`attitude_profile`]), `σ = tr B`, `S = B + Bᵀ` and `z = Σ ŵ_k e_k × b_k =
 //! [B₃₂ − B₂₃, B₁₃ − B₃₁, B₂₁ − B₁₂]`, the gain `tr(R B)` of the rotation of a unit quaternion
 //! `q = [q₀, q_v]` is the quadratic form `qᵀ K q` of
@@ -10,7 +10,7 @@
 //!
 //! so the optimum is the unit eigenvector of `K`'s largest eigenvalue `λ_max = σ₁ + σ₂ + d σ₃`
 //! (the signed singular values of `B`). The rotation it represents is
-//! `R = (q₀² − |q_v|²) I + 2 q_v q_vᵀ − 2 q₀ [q_v×]`, which maps sources onto targets; in the crate's
+//! `R = (q₀² − |q_v|²) I + 2 q_v q_vᵀ − 2 q₀ [q_v×]`, which maps references onto body vectors; in the crate's
 //! quaternion convention (Hamilton, scalar first, [`Quaternion::to_dcm`] gives `R`) it is
 //! `[q₀, q_v]` itself.
 //!
@@ -110,7 +110,7 @@ pub fn davenport_k<T: Real>(b: &Matrix3<T>) -> [[T; 4]; 4] {
 
 /// The optimal quaternion for an attitude profile matrix `B` (any positive scale): the unit
 /// eigenvector of Davenport's `K` for its largest eigenvalue, with `w ≥ 0`;
-/// `q.to_dcm()` is the rotation mapping sources onto targets.
+/// `q.to_dcm()` is the rotation mapping references onto body vectors.
 ///
 /// # Errors
 /// [`Error::NonFinite`] for invalid elements, [`Error::ParallelVectors`] for `B = 0`,
@@ -153,7 +153,7 @@ pub fn quaternion_from_profile<T: Real>(b: &Matrix3<T>) -> Result<Quaternion<T>,
 /// use attitude::wahba::{solve_q_method, WeightedPair};
 /// let r_true = c1(-0.7f64);
 /// let (a, b) = (Vector3::new(1.0, 2.0, 0.0), Vector3::new(0.0, 0.0, 1.0));
-/// let pairs = [WeightedPair::new(a, r_true * a, 1.0), WeightedPair::new(b, r_true * b, 1.0)];
+/// let pairs = [WeightedPair::new(r_true * a, a, 1.0), WeightedPair::new(r_true * b, b, 1.0)];
 /// let q = solve_q_method(&pairs).unwrap();
 /// assert!((q.to_dcm() - r_true).abs().max() < 1e-15);
 /// ```

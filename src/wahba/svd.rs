@@ -197,7 +197,7 @@ pub fn rotation_from_profile_svd<T: Real>(b: &Matrix3<T>) -> Result<Matrix3<T>, 
 }
 
 /// The SVD solution of Wahba's problem: the rotation `R` (`det R = +1`) minimising
-/// `Σ w_k |e_k − R b_k|²` over the pairs (`b_k` = `source`, `e_k` = `target`, both normalised).
+/// `Σ w_k |e_k − R b_k|²` over the pairs (`b_k` = `reference`, `e_k` = `body`, both normalised).
 ///
 /// # Errors
 /// As [`attitude_profile`] and [`rotation_from_profile_svd`].
@@ -208,8 +208,8 @@ pub fn rotation_from_profile_svd<T: Real>(b: &Matrix3<T>) -> Result<Matrix3<T>, 
 /// let r_true = c3(0.3f64);
 /// let (a, b) = (Vector3::new(1.0, 0.0, 0.0), Vector3::new(0.0, 0.6, 0.8));
 /// let pairs = [
-///     WeightedPair::new(a, r_true * a, 1.0),
-///     WeightedPair::new(b, r_true * b, 2.0),
+///     WeightedPair::new(r_true * a, a, 1.0),
+///     WeightedPair::new(r_true * b, b, 2.0),
 /// ];
 /// let r = solve_svd(&pairs).unwrap();
 /// assert!((r - r_true).abs().max() < 1e-15);
