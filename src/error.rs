@@ -12,6 +12,12 @@ pub enum Error {
     ZeroVector,
     /// Two vectors that must span a plane are parallel (or anti-parallel).
     ParallelVectors,
+    /// A weight is zero, negative or not finite (observation weights must be positive).
+    InvalidWeight,
+    /// Fewer observations than the estimate needs (e.g. fewer than two vector pairs).
+    TooFewObservations,
+    /// Two input sequences that must pair up element by element have different lengths.
+    LengthMismatch,
     /// The time step is zero, negative or not finite.
     InvalidTimeStep,
     /// A matrix that must be (close to) a rotation is singular or has a negative determinant.
@@ -22,12 +28,6 @@ pub enum Error {
     Degenerate,
     /// An iterative method stopped at its iteration cap without meeting its tolerance.
     NotConverged,
-    /// A weight is zero, negative or not finite (observation weights must be positive).
-    InvalidWeight,
-    /// Fewer observations than the estimate needs (e.g. fewer than two vector pairs).
-    TooFewObservations,
-    /// Two input sequences that must pair up element by element have different lengths.
-    LengthMismatch,
 }
 
 impl fmt::Display for Error {
@@ -38,14 +38,14 @@ impl fmt::Display for Error {
             }
             Error::ZeroVector => "vector has zero length and cannot be normalised",
             Error::ParallelVectors => "vectors are parallel and do not define a plane",
+            Error::InvalidWeight => "weight is zero, negative or not finite",
+            Error::TooFewObservations => "too few observations for this estimate",
+            Error::LengthMismatch => "paired input sequences have different lengths",
             Error::InvalidTimeStep => "time step must be positive and finite",
             Error::NotARotation => "matrix is not close to a rotation (singular or det < 0)",
             Error::Saturated => "fixed-point computation saturated",
             Error::Degenerate => "observations are degenerate for this estimate",
             Error::NotConverged => "iteration cap reached before convergence",
-            Error::InvalidWeight => "weight is zero, negative or not finite",
-            Error::TooFewObservations => "too few observations for this estimate",
-            Error::LengthMismatch => "paired input sequences have different lengths",
         })
     }
 }
