@@ -339,7 +339,9 @@ proptest! {
         check::<I8F24>(&p64.iter().map(|(a, b, w)| WeightedPair::new(b.map(I8F24::from_f64), a.map(I8F24::from_f64), I8F24::from_f64(*w))).collect::<Vec<_>>())?;
     }
 
-    /// Noise-free random problems: both solvers return the truth to 1e-13 (f64).
+    /// Noise-free random problems: both solvers return the truth (f64) to `1e-14 + 1e-15 σ₁/σ₂`:
+    /// rounding (a few ε) amplified by the condition σ₁/σ₂ of the rotation about the least
+    /// determined axis (draws with σ₂ < 1e-3 σ₁ are skipped, so at most 1e-12).
     #[test]
     fn solvers_exact_on_noise_free(
         rv in prop::array::uniform3(-3.0f64..3.0),
@@ -355,7 +357,8 @@ proptest! {
         prop_assume!(d.sigma.y > 1e-3 * d.sigma.x);
         let rs = solve_svd(&pairs).unwrap();
         let rq = solve_q_method_dcm(&pairs).unwrap();
-        prop_assert!(frobenius_norm(&(rs - r)) <= 1e-13, "{}", frobenius_norm(&(rs - r)));
-        prop_assert!(frobenius_norm(&(rq - r)) <= 1e-13, "{}", frobenius_norm(&(rq - r)));
+        let tol = 1e-14 + 1e-15 * d.sigma.x / d.sigma.y;
+        prop_assert!(frobenius_norm(&(rs - r)) <= tol, "{} {tol}", frobenius_norm(&(rs - r)));
+        prop_assert!(frobenius_norm(&(rq - r)) <= tol, "{} {tol}", frobenius_norm(&(rq - r)));
     }
 }
