@@ -22,6 +22,8 @@ pub enum Error {
     Degenerate,
     /// An iterative method stopped at its iteration cap without meeting its tolerance.
     NotConverged,
+    /// A configuration value is out of its allowed range (e.g. a negative gain).
+    InvalidConfig,
 }
 
 impl fmt::Display for Error {
@@ -37,6 +39,7 @@ impl fmt::Display for Error {
             Error::Saturated => "fixed-point computation saturated",
             Error::Degenerate => "observations are degenerate for this estimate",
             Error::NotConverged => "iteration cap reached before convergence",
+            Error::InvalidConfig => "configuration value out of its allowed range",
         })
     }
 }

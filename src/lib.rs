@@ -46,6 +46,7 @@
 //! * `std` (off by default): implements `std::error::Error` for [`Error`]. The library itself is
 //!   `#![no_std]` and has no `unsafe`.
 
+pub mod ahrs;
 pub mod error;
 pub mod integrate;
 pub mod scalar;

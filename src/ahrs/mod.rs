@@ -1,0 +1,804 @@
+//! [`Ahrs`]: the accurate estimator for real motion (gyro bias, rest detection, acceleration- and
+//! magnetic-disturbance robustness), generic over [`Real`].
+//!
+//! # Frames and conventions
+//! * The body frame is the **sensor frame S**, whatever its axes are: the estimator never
+//!   assumes FRD. The reference frame is **NED** with north = the direction of the local
+//!   **horizontal magnetic field** (heading zero is magnetic north) unless a known field is
+//!   passed ([`AhrsConfig::mag_field`]).
+//! * The accelerometer measures specific force: at rest it reads `+g` along the axis that
+//!   points **up** (NED `−z`). Any unit; [`AhrsConfig::gravity`] gives its value at rest
+//!   (9.81 for m/s²). The magnetometer may use any unit (its norm is compared with a reference
+//!   estimated from the data).
+//! * Outputs follow the crate: [`Ahrs::quaternion`] rotates S vectors into NED,
+//!   `v_n = q v_s q*` (`w ≥ 0`), and [`Ahrs::dcm`] is `R = C_{s←n}` (`v_s = R v_n`). For a
+//!   sensor mounted as FRD these are the crate's body quaternion and DCM. [`enu_from_ned`] gives
+//!   the ENU-referenced quaternion (the BROAD convention `q_ES = q_EN ⊗ q_NS`).
+//!
+//! # Structure (after Laidig and Seel's VQF, 2023)
+//! The orientation is the product of three parts, `q = q_δ ⊗ q_acc ⊗ q_gyr`:
+//! 1. `q_gyr` (S → a quasi-inertial frame I) integrates the bias-corrected gyroscope exactly
+//!    (`q ← q ⊗ exp(ω Δt / 2)`, series for small angles).
+//! 2. The specific force is rotated into I and low-passed there by a critically damped
+//!    second-order filter (time constant [`AhrsConfig::tau_acc`]). In an inertial frame the
+//!    linear acceleration integrates to a bounded velocity change, so its low-pass tends to
+//!    zero, while gravity stays constant: the filtered vector is gravity even during strong
+//!    translational motion. `q_acc` (a rotation about horizontal axes only) is updated so that
+//!    the filtered vector points exactly up. If the filtered vector's norm departs from `g` by
+//!    more than [`AhrsConfig::acc_rejection`] (sustained acceleration, e.g. a vehicle in a
+//!    turn), the correction is skipped and [`Status::acc_rejected`] is set.
+//! 3. `q_δ` is a rotation about the **vertical** axis only, so the magnetometer can change the
+//!    heading but never the inclination. The magnetometer, rotated by `q_acc ⊗ q_gyr`, gives a
+//!    horizontal direction; `δ` moves towards the angle that aligns it with north at the rate
+//!    `1/τ_mag`.
+//!
+//! Supporting mechanisms, each with its physical reason:
+//! * **Rest detection**: the gyroscope and accelerometer deviations from their own low-pass
+//!   (time constant [`AhrsConfig::rest_filter_tau`]) stay below thresholds a resting MEMS IMU
+//!   does not exceed, for [`AhrsConfig::rest_min_time`]. At rest the true rate is zero, so the
+//!   low-passed gyroscope **is** the bias: the bias estimate converges to it with time
+//!   constant [`AhrsConfig::tau_bias_rest`].
+//! * **Bias in motion**: a bias error `e` makes `q_gyr` drift at the rate `e`; the inclination
+//!   correction cancels that drift, so its rate, rotated into S, is `−e` in the two axes that
+//!   gravity observes. Integrating it with time constant [`AhrsConfig::tau_bias_motion`]
+//!   (≫ `tau_acc`, which averages out the residual linear acceleration) tracks the bias. Bias
+//!   estimates are clipped to [`AhrsConfig::bias_clip`].
+//! * **Magnetic disturbance**: the Earth's field has a fixed norm and dip at a place;
+//!   a reading whose norm or dip departs from the reference by more than
+//!   [`AhrsConfig::mag_norm_th`] / [`AhrsConfig::mag_dip_th`] is disturbed and does not correct
+//!   the heading (the gyroscope holds it) for up to [`AhrsConfig::mag_max_rejection_time`];
+//!   after that the correction resumes at a reduced gain, so that a wrong reference cannot
+//!   freeze the heading for ever. The reference is estimated from the data: the first field
+//!   that stays consistent for [`AhrsConfig::mag_new_first_time`] becomes it; it is then
+//!   tracked while undisturbed ([`AhrsConfig::tau_mag_ref`]); a different field that stays
+//!   consistent for [`AhrsConfig::mag_new_time`] while the sensor rotates (a homogeneous field
+//!   keeps its norm and dip under rotation, a local disturbance does not) replaces it.
+//! * **Fast initial convergence**: during the first `τ` of each low-pass the gain is at least
+//!   `1/n` after `n` samples (the running mean), so the first sample already gives the
+//!   inclination, and the heading converges during the first `τ_mag`.
+//!
+//! Every update takes its own `Δt`. Invalid input (non-finite or saturated values, zero
+//! vectors, `Δt ≤ 0`) gives a typed [`Error`] and leaves the state untouched; a computation
+//! that would leave an invalid value in the state is rolled back ([`Error::Saturated`]).
+//!
+//! # Example
+//! ```
+//! use attitude::ahrs::{Ahrs, AhrsConfig};
+//! // level, at rest, facing magnetic north (dip 60°), 100 Hz
+//! let mut f = Ahrs::<f32>::new(&AhrsConfig::default()).unwrap();
+//! let (c, s) = (60f32.to_radians().cos(), 60f32.to_radians().sin());
+//! for _ in 0..200 {
+//!     f.update([0.0; 3], [0.0, 0.0, -9.81], [40.0 * c, 0.0, 40.0 * s], 0.01).unwrap();
+//! }
+//! let q = f.quaternion();
+//! assert!((q.w - 1.0).abs() < 1e-5);
+//! ```
+
+pub mod broad_metric;
+mod quat;
+
+use crate::so3::{Matrix3, Quaternion};
+use crate::{Error, Real};
+use quat::{qmul, qrot, qrot_inv, renorm_newton, valid, Q, V};
+
+/// Parameters of [`Ahrs`]. One default set, physically motivated, for every recording.
+///
+/// Times in seconds, rates in rad/s, the accelerometer in the unit of [`AhrsConfig::gravity`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AhrsConfig {
+    /// Magnitude of the accelerometer reading at rest, in its unit (9.81 for m/s², 1 for g).
+    pub gravity: f64,
+    /// Time constant of the inertial-frame accelerometer low-pass (default 3 s: longer than
+    /// typical human/robot accelerations, short against gyro drift).
+    pub tau_acc: f64,
+    /// Heading correction time constant (default 9 s).
+    pub tau_mag: f64,
+    /// Skip the inclination correction when the low-passed specific force's norm differs from
+    /// `gravity` by more than this fraction (default 0.2: 20 % of g sustained for seconds is a
+    /// vehicle-like acceleration, not gravity). `f64::INFINITY` disables.
+    pub acc_rejection: f64,
+    /// Rest detection: gyro deviation threshold (default 2 °/s).
+    pub rest_th_gyr: f64,
+    /// Rest detection: accelerometer deviation threshold, in the unit of `gravity`
+    /// (default 0.5 m/s² expressed as 0.5/9.81 of `gravity`, i.e. 0.051 g).
+    pub rest_th_acc: f64,
+    /// Rest detection low-pass time constant (default 0.5 s).
+    pub rest_filter_tau: f64,
+    /// Rest must last this long before it is used (default 1.5 s).
+    pub rest_min_time: f64,
+    /// Bias convergence time constant at rest (default 3 s).
+    pub tau_bias_rest: f64,
+    /// Bias tracking time constant in motion (default 60 s = 20 `tau_acc`); `f64::INFINITY`
+    /// disables motion bias estimation.
+    pub tau_bias_motion: f64,
+    /// Largest bias magnitude per axis (default 2 °/s); also the rest detector's limit on the
+    /// low-passed rate.
+    pub bias_clip: f64,
+    /// Magnetic disturbance: relative norm threshold (default 0.1).
+    pub mag_norm_th: f64,
+    /// Magnetic disturbance: dip threshold (default 10°).
+    pub mag_dip_th: f64,
+    /// Magnetic reference tracking time constant (default 20 s).
+    pub tau_mag_ref: f64,
+    /// An undisturbed field must last this long before it is trusted again (default 0.5 s).
+    pub mag_min_undisturbed_time: f64,
+    /// A new consistent field replaces the reference after this long in rotation (default 20 s).
+    pub mag_new_time: f64,
+    /// The first reference is accepted after this long (default 5 s).
+    pub mag_new_first_time: f64,
+    /// Rotation rate above which the time for a new field counts (default 20 °/s).
+    pub mag_new_min_gyr: f64,
+    /// Longest magnetic rejection before the heading correction resumes (default 60 s).
+    pub mag_max_rejection_time: f64,
+    /// After `mag_max_rejection_time` the heading gain is divided by this (default 2).
+    pub mag_rejection_factor: f64,
+    /// A known field in NED (any unit). `None` (default): the reference is estimated and heading
+    /// zero is magnetic north. `Some(f)`: norm and dip are taken from `f`, and heading zero is
+    /// the direction of `f`'s horizontal component relative to NED's x axis (pass the field
+    /// with its declination to get heading relative to true north).
+    pub mag_field: Option<[f64; 3]>,
+}
+
+impl Default for AhrsConfig {
+    fn default() -> Self {
+        let deg = core::f64::consts::PI / 180.0;
+        AhrsConfig {
+            gravity: 9.81,
+            tau_acc: 3.0,
+            tau_mag: 9.0,
+            acc_rejection: 0.2,
+            rest_th_gyr: 2.0 * deg,
+            rest_th_acc: 0.5 / 9.81,
+            rest_filter_tau: 0.5,
+            rest_min_time: 1.5,
+            tau_bias_rest: 3.0,
+            tau_bias_motion: 60.0,
+            bias_clip: 2.0 * deg,
+            mag_norm_th: 0.1,
+            mag_dip_th: 10.0 * deg,
+            tau_mag_ref: 20.0,
+            mag_min_undisturbed_time: 0.5,
+            mag_new_time: 20.0,
+            mag_new_first_time: 5.0,
+            mag_new_min_gyr: 20.0 * deg,
+            mag_max_rejection_time: 60.0,
+            mag_rejection_factor: 2.0,
+            mag_field: None,
+        }
+    }
+}
+
+/// What the last update did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Status {
+    /// Rest detected (the bias is being estimated from the low-passed gyroscope).
+    pub rest: bool,
+    /// The inclination correction was skipped (sustained non-gravitational acceleration).
+    pub acc_rejected: bool,
+    /// The magnetometer was judged disturbed (norm or dip off the reference).
+    pub mag_disturbed: bool,
+    /// The magnetometer corrected the heading in this update (false in 6D mode).
+    pub mag_used: bool,
+    /// A magnetic reference (norm, dip) is established.
+    pub mag_reference: bool,
+}
+
+/// Per-update coefficients derived from [`AhrsConfig`], in `T`.
+#[derive(Clone, Copy, Debug)]
+struct Coeffs<T> {
+    inv_g: T,
+    inv_tau_acc: T,
+    tau_acc: T,
+    w2: T,
+    two_zeta_w: T,
+    inv_tau_mag: T,
+    tau_mag: T,
+    acc_rej: T,
+    acc_rej_on: bool,
+    rest_th_gyr2: T,
+    rest_th_acc2: T,
+    inv_rest_tau: T,
+    rest_min_t: T,
+    inv_tau_bias_rest: T,
+    inv_tau_bias_motion: T,
+    bias_motion_on: bool,
+    bias_clip: T,
+    mag_norm_th: T,
+    sin_dip_th: T,
+    inv_tau_mag_ref: T,
+    mag_min_undist_t: T,
+    mag_new_t: T,
+    mag_new_first_t: T,
+    mag_new_min_gyr2: T,
+    mag_max_reject_t: T,
+    mag_reject_factor: T,
+    inv_mag_reject_factor: T,
+    target: [T; 2],
+    known_ref: Option<[T; 3]>,
+}
+
+/// Magnetic reference `[norm, cos dip, sin dip]` (dip positive downwards).
+type MagRef<T> = [T; 3];
+
+#[derive(Clone, Copy, Debug)]
+struct State<T> {
+    started: bool,
+    q_gyr: Q<T>,
+    acc_lp: V<T>,
+    acc_lpv: V<T>,
+    /// low-passed rotation matrix S → E (row-major), same filter as `acc_lp`
+    r_lp: [T; 9],
+    r_lpv: [T; 9],
+    q_acc: Q<T>,
+    /// `[cos(δ/2), sin(δ/2)]` of the heading rotation about NED z.
+    head: [T; 2],
+    bias: V<T>,
+    gyr_lp: V<T>,
+    acc_lp_s: V<T>,
+    rest_t: T,
+    k_acc_init: T,
+    k_mag_init: T,
+    mag_ref: MagRef<T>,
+    mag_ref_valid: bool,
+    cand: MagRef<T>,
+    cand_t: T,
+    undist_t: T,
+    reject_t: T,
+    status: Status,
+}
+
+/// The accurate estimator (see the [module docs](self) for the model and the conventions).
+#[derive(Clone, Copy, Debug)]
+pub struct Ahrs<T: Real> {
+    c: Coeffs<T>,
+    s: State<T>,
+}
+
+fn pos(x: f64) -> Result<f64, Error> {
+    if x > 0.0 && !x.is_nan() {
+        Ok(x)
+    } else {
+        Err(Error::InvalidConfig)
+    }
+}
+
+/// `1/x` for a positive time constant, `0` for `+∞` (the mechanism is off).
+fn inv_or_zero(x: f64) -> Result<f64, Error> {
+    let x = pos(x)?;
+    Ok(if x.is_infinite() { 0.0 } else { 1.0 / x })
+}
+
+fn finite_pos(x: f64) -> Result<f64, Error> {
+    let x = pos(x)?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(Error::InvalidConfig)
+    }
+}
+
+impl<T: Real> Coeffs<T> {
+    fn new(cfg: &AhrsConfig) -> Result<Self, Error> {
+        let g = finite_pos(cfg.gravity)?;
+        let conv = |x: f64| T::try_from_f64(x).ok_or(Error::InvalidConfig);
+        let (target, known_ref) = match cfg.mag_field {
+            None => ([T::one(), T::zero()], None),
+            Some(f) => {
+                let n = libm::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+                let h = libm::hypot(f[0], f[1]);
+                if !(h > 0.0) || !n.is_finite() {
+                    return Err(Error::InvalidConfig);
+                }
+                (
+                    [conv(f[0] / h)?, conv(f[1] / h)?],
+                    Some([conv(n)?, conv(h / n)?, conv(f[2] / n)?]),
+                )
+            }
+        };
+        let acc_rej_on = cfg.acc_rejection.is_finite();
+        let tau_bm = inv_or_zero(cfg.tau_bias_motion)?;
+        let factor = finite_pos(cfg.mag_rejection_factor)?;
+        Ok(Coeffs {
+            inv_g: conv(1.0 / g)?,
+            inv_tau_acc: conv(1.0 / finite_pos(cfg.tau_acc)?)?,
+            tau_acc: conv(cfg.tau_acc)?,
+            w2: conv(2.0 / (cfg.tau_acc * cfg.tau_acc))?,
+            two_zeta_w: conv(2.0 / cfg.tau_acc)?,
+            inv_tau_mag: conv(1.0 / finite_pos(cfg.tau_mag)?)?,
+            tau_mag: conv(cfg.tau_mag)?,
+            acc_rej: if acc_rej_on { conv(pos(cfg.acc_rejection)?)? } else { T::zero() },
+            acc_rej_on,
+            rest_th_gyr2: conv(finite_pos(cfg.rest_th_gyr)?.powi(2))?,
+            rest_th_acc2: conv(finite_pos(cfg.rest_th_acc)?.powi(2))?,
+            inv_rest_tau: conv(1.0 / finite_pos(cfg.rest_filter_tau)?)?,
+            rest_min_t: conv(finite_pos(cfg.rest_min_time)?)?,
+            inv_tau_bias_rest: conv(1.0 / finite_pos(cfg.tau_bias_rest)?)?,
+            inv_tau_bias_motion: conv(tau_bm)?,
+            bias_motion_on: tau_bm > 0.0,
+
+            bias_clip: conv(finite_pos(cfg.bias_clip)?)?,
+            mag_norm_th: conv(finite_pos(cfg.mag_norm_th)?)?,
+            sin_dip_th: conv(libm::sin(finite_pos(cfg.mag_dip_th)?.min(1.5)))?,
+            inv_tau_mag_ref: conv(1.0 / finite_pos(cfg.tau_mag_ref)?)?,
+            mag_min_undist_t: conv(finite_pos(cfg.mag_min_undisturbed_time)?)?,
+            mag_new_t: conv(finite_pos(cfg.mag_new_time)?)?,
+            mag_new_first_t: conv(finite_pos(cfg.mag_new_first_time)?)?,
+            mag_new_min_gyr2: conv(pos(cfg.mag_new_min_gyr)?.powi(2))?,
+            mag_max_reject_t: conv(finite_pos(cfg.mag_max_rejection_time)?)?,
+            mag_reject_factor: conv(factor)?,
+            inv_mag_reject_factor: conv(1.0 / factor)?,
+            target,
+            known_ref,
+        })
+    }
+}
+
+impl<T: Real> State<T> {
+    fn new(c: &Coeffs<T>) -> Self {
+        let z = T::zero();
+        let one = T::one();
+        State {
+            started: false,
+            q_gyr: [one, z, z, z],
+            acc_lp: [z; 3],
+            acc_lpv: [z; 3],
+            r_lp: [z; 9],
+            r_lpv: [z; 9],
+            q_acc: [one, z, z, z],
+            head: [one, z],
+            bias: [z; 3],
+            gyr_lp: [z; 3],
+            acc_lp_s: [z; 3],
+            rest_t: z,
+            k_acc_init: one,
+            k_mag_init: one,
+            mag_ref: c.known_ref.unwrap_or([z; 3]),
+            mag_ref_valid: c.known_ref.is_some(),
+            cand: [z; 3],
+            cand_t: z,
+            undist_t: z,
+            reject_t: z,
+            status: Status::default(),
+        }
+    }
+
+    fn is_valid(&self) -> bool {
+        valid(&self.q_gyr)
+            && valid(&self.acc_lp)
+            && valid(&self.acc_lpv)
+            && valid(&self.r_lp)
+            && valid(&self.r_lpv)
+            && valid(&self.q_acc)
+            && valid(&self.head)
+            && valid(&self.bias)
+            && valid(&self.gyr_lp)
+            && valid(&self.acc_lp_s)
+            && valid(&self.mag_ref)
+            && valid(&self.cand)
+            && self.rest_t.is_valid()
+            && self.cand_t.is_valid()
+            && self.undist_t.is_valid()
+            && self.reject_t.is_valid()
+            && self.k_acc_init.is_valid()
+            && self.k_mag_init.is_valid()
+    }
+}
+
+#[inline(always)]
+fn sub3<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline(always)]
+fn dot3<T: Real>(a: &V<T>, b: &V<T>) -> T {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+#[inline(always)]
+fn lp3<T: Real>(y: &mut V<T>, x: &V<T>, k: T) {
+    for i in 0..3 {
+        y[i] += k * (x[i] - y[i]);
+    }
+}
+#[inline(always)]
+fn scale3<T: Real>(a: &V<T>, k: T) -> V<T> {
+    [a[0] * k, a[1] * k, a[2] * k]
+}
+#[inline(always)]
+fn check_vec<T: Real>(v: &V<T>) -> Result<T, Error> {
+    if !valid(v) {
+        return Err(Error::NonFinite);
+    }
+    let n = T::hypot3(v[0], v[1], v[2]);
+    if !(n > T::zero()) || !n.is_valid() {
+        return Err(Error::ZeroVector);
+    }
+    Ok(n)
+}
+
+/// `k` advanced by one sample of the running-mean schedule `1/n → 1/(n+1)`, switched off
+/// (zero) once it falls below `dt/τ`.
+#[inline(always)]
+fn next_init_gain<T: Real>(k: T, dt: T, tau: T) -> T {
+    let k = k / (k + T::one());
+    if k * tau < dt {
+        T::zero()
+    } else {
+        k
+    }
+}
+
+/// `(sin φ, cos φ)`: Taylor series for `|φ| ≤ 0.05` (error below `φ⁷/5040 < 2e-13`), exact
+/// otherwise.
+#[inline(always)]
+fn sin_cos_small<T: Real>(phi: T) -> (T, T) {
+    if phi.abs() <= T::from_f64(0.05) {
+        let p2 = phi * phi;
+        let s = phi * (T::one() - p2 * T::from_f64(1.0 / 6.0) * (T::one() - p2 * T::from_f64(0.05)));
+        let c = T::one() - p2 * T::HALF * (T::one() - p2 * T::from_f64(1.0 / 12.0));
+        (s, c)
+    } else {
+        phi.sin_cos()
+    }
+}
+
+impl<T: Real> Ahrs<T> {
+    /// A new estimator. Errors: [`Error::InvalidConfig`] for a non-positive or non-finite
+    /// parameter (time constants may be `+∞` where documented) or a value the type cannot
+    /// represent.
+    pub fn new(config: &AhrsConfig) -> Result<Self, Error> {
+        let c = Coeffs::new(config)?;
+        Ok(Ahrs { s: State::new(&c), c })
+    }
+
+    /// Back to the initial state (same configuration).
+    pub fn reset(&mut self) {
+        self.s = State::new(&self.c);
+    }
+
+    /// One 9D update: gyroscope `gyr` [rad/s], accelerometer `acc` (unit of
+    /// [`AhrsConfig::gravity`]) and magnetometer `mag` (any unit), all in the sensor frame,
+    /// over the step `dt` [s] since the previous sample.
+    ///
+    /// Errors (state untouched): [`Error::InvalidTimeStep`], [`Error::NonFinite`] for a NaN,
+    /// infinite or saturated input, [`Error::ZeroVector`] for a zero accelerometer or
+    /// magnetometer, [`Error::Saturated`] if the update would leave an invalid value in the
+    /// state.
+    pub fn update(&mut self, gyr: V<T>, acc: V<T>, mag: V<T>, dt: T) -> Result<Status, Error> {
+        self.step(&gyr, &acc, Some(&mag), dt)
+    }
+
+    /// One 6D update (no magnetometer): the heading is held by the gyroscope alone. Errors as
+    /// [`Ahrs::update`].
+    pub fn update_6d(&mut self, gyr: V<T>, acc: V<T>, dt: T) -> Result<Status, Error> {
+        self.step(&gyr, &acc, None, dt)
+    }
+
+    #[inline(always)]
+    fn step(&mut self, gyr: &V<T>, acc: &V<T>, mag: Option<&V<T>>, dt: T) -> Result<Status, Error> {
+        if !dt.is_valid() || !(dt > T::zero()) {
+            return Err(Error::InvalidTimeStep);
+        }
+        if !valid(gyr) {
+            return Err(Error::NonFinite);
+        }
+        check_vec(acc)?;
+        let mag_n = match mag {
+            Some(m) => Some(check_vec(m)?),
+            None => None,
+        };
+        let c = &self.c;
+        let mut s = self.s;
+        let one = T::one();
+        let zero = T::zero();
+        let a_g = scale3(acc, c.inv_g);
+
+        // ---- rest detection (sensor frame) ----
+        if !s.started {
+            s.gyr_lp = *gyr;
+            s.acc_lp_s = a_g;
+        }
+        let kr = (dt * c.inv_rest_tau).min(one);
+        lp3(&mut s.gyr_lp, gyr, kr);
+        lp3(&mut s.acc_lp_s, &a_g, kr);
+        let dg = sub3(gyr, &s.gyr_lp);
+        let da = sub3(&a_g, &s.acc_lp_s);
+        let still = dot3(&dg, &dg) < c.rest_th_gyr2
+            && dot3(&da, &da) < c.rest_th_acc2
+            && s.gyr_lp.iter().all(|x| x.abs() <= c.bias_clip);
+        s.rest_t = if still {
+            (s.rest_t + dt).min(c.rest_min_t)
+        } else {
+            zero
+        };
+        let rest = still && s.rest_t >= c.rest_min_t;
+        if rest {
+            let kb = (dt * c.inv_tau_bias_rest).min(one);
+            lp3(&mut s.bias, &s.gyr_lp, kb);
+        }
+
+        // ---- strapdown integration of the gyroscope: q_gyr ← q_gyr ⊗ exp(ω Δt/2) ----
+        let hdt = dt * T::HALF;
+        let h = scale3(&sub3(gyr, &s.bias), hdt);
+        let h2 = dot3(&h, &h);
+        let dq = if h2 <= T::from_f64(1e-2) {
+            // cos|h| and sin|h|/|h| to h⁴ (truncation below |h|⁶/720 ≤ 1.4e-9 at the limit,
+            // below 1e-16 for 1 rad/s at 100 Hz)
+            let w = one - h2 * T::HALF * (one - h2 * T::from_f64(1.0 / 12.0));
+            let f = one - h2 * T::from_f64(1.0 / 6.0) * (one - h2 * T::from_f64(0.05));
+            [w, h[0] * f, h[1] * f, h[2] * f]
+        } else {
+            let a = h2.sqrt();
+            let (sa, ca) = a.sin_cos();
+            let f = sa / a;
+            [ca, h[0] * f, h[1] * f, h[2] * f]
+        };
+        s.q_gyr = qmul(&s.q_gyr, &dq);
+        renorm_newton(&mut s.q_gyr);
+
+        // ---- accelerometer low-pass in the quasi-inertial frame ----
+        // second-order Butterworth y'' = ω²(u − y) − √2 ω y', ω = √2/τ, integrated
+        // semi-implicitly (ω Δt ≪ 1); the first τ seconds take the running mean instead
+        let a_i = qrot(&s.q_gyr, &a_g);
+        let q6 = qmul(&s.q_acc, &s.q_gyr);
+        let r6 = rot_matrix(&q6);
+        let init = s.k_acc_init > zero;
+        if init {
+            let k = s.k_acc_init.max(dt * c.inv_tau_acc);
+            s.k_acc_init = next_init_gain(s.k_acc_init, dt, c.tau_acc);
+            lp3(&mut s.acc_lp, &a_i, k);
+            for i in 0..9 {
+                s.r_lp[i] += k * (r6[i] - s.r_lp[i]);
+            }
+        } else {
+            let kw = dt * c.w2;
+            let kd = dt * c.two_zeta_w;
+            for i in 0..3 {
+                s.acc_lpv[i] += kw * (a_i[i] - s.acc_lp[i]) - kd * s.acc_lpv[i];
+                s.acc_lp[i] += dt * s.acc_lpv[i];
+            }
+            if c.bias_motion_on {
+                for i in 0..9 {
+                    s.r_lpv[i] += kw * (r6[i] - s.r_lp[i]) - kd * s.r_lpv[i];
+                    s.r_lp[i] += dt * s.r_lpv[i];
+                }
+            }
+        }
+
+        // ---- inclination correction: rotate the filtered vector to "up" (NED −z) ----
+        let a_e = qrot(&s.q_acc, &s.acc_lp);
+        let an = T::hypot3(a_e[0], a_e[1], a_e[2]);
+        let acc_rejected = !(an > zero) || (c.acc_rej_on && (an - one).abs() > c.acc_rej);
+        if !acc_rejected {
+            let inv = one / an;
+            let u = scale3(&a_e, inv);
+            // minimal rotation taking u to (0, 0, −1): axis u × (0,0,−1) = (−u_y, u_x, 0),
+            // q ∝ [1 − u_z, −u_y, u_x, 0], |q|² = 2(1 − u_z). For u_z > 0 (more than a quarter
+            // turn away) that is ill-conditioned, so turn half a turn about x first
+            // (u → (u_x, −u_y, −u_z)): q ∝ [−u_y, 1 + u_z, 0, −u_x], |q|² = 2(1 + u_z).
+            let qc = if u[2] <= zero {
+                let a = one - u[2];
+                let inv = one / (T::TWO * a).sqrt();
+                [a * inv, -u[1] * inv, u[0] * inv, zero]
+            } else {
+                let a = one + u[2];
+                let inv = one / (T::TWO * a).sqrt();
+                [-u[1] * inv, a * inv, zero, -u[0] * inv]
+            };
+            s.q_acc = qmul(&qc, &s.q_acc);
+            if c.bias_motion_on && !rest && !init {
+                // The drift of q_gyr from a bias error e (S frame) reaches the filtered vector
+                // through the same low-pass: correction ≈ −LP(R_ES) e Δt (horizontal part).
+                // Gradient step on that model: b ← b − LP(R)ᵀ c / τ_b.
+                let cx = T::TWO * qc[1];
+                let cy = T::TWO * qc[2];
+                let r = &s.r_lp;
+                let k = c.inv_tau_bias_motion;
+                for i in 0..3 {
+                    let v = r[i] * cx + r[3 + i] * cy;
+                    s.bias[i] = (s.bias[i] - v * k).clamp(-c.bias_clip, c.bias_clip);
+                }
+            }
+        }
+
+        renorm_newton(&mut s.q_acc);
+
+        // ---- heading from the magnetometer (rotation about the vertical only) ----
+        let mut mag_disturbed = false;
+        let mut mag_used = false;
+        if let (Some(m), Some(mn)) = (mag, mag_n) {
+            let q6 = qmul(&s.q_acc, &s.q_gyr);
+            let mu = scale3(m, one / mn);
+            let m_e = qrot(&q6, &mu);
+            let hh = (m_e[0] * m_e[0] + m_e[1] * m_e[1]).sqrt();
+            let cur: MagRef<T> = [mn, hh, m_e[2]];
+            let close = |r: &MagRef<T>| {
+                (cur[0] - r[0]).abs() < c.mag_norm_th * r[0]
+                    && (cur[2] * r[1] - cur[1] * r[2]).abs() < c.sin_dip_th
+                    && cur[1] * r[1] + cur[2] * r[2] > zero
+            };
+            let k_ref = (dt * c.inv_tau_mag_ref).min(one);
+            let mut dist = s.status.mag_disturbed;
+            if s.mag_ref_valid {
+                if close(&s.mag_ref) {
+                    s.undist_t = (s.undist_t + dt).min(c.mag_min_undist_t);
+                    if s.undist_t >= c.mag_min_undist_t {
+                        dist = false;
+                        lp3(&mut s.mag_ref, &cur, k_ref);
+                    }
+                } else {
+                    s.undist_t = zero;
+                    dist = true;
+                }
+            } else {
+                dist = false;
+            }
+            // candidate for a (new) reference
+            if s.cand[0] > zero && close(&s.cand) {
+                let g2 = dot3(&s.gyr_lp, &s.gyr_lp);
+                if !s.mag_ref_valid || g2 >= c.mag_new_min_gyr2 {
+                    s.cand_t = (s.cand_t + dt).min(c.mag_new_t);
+                }
+                lp3(&mut s.cand, &cur, k_ref);
+                if (dist || !s.mag_ref_valid)
+                    && (s.cand_t >= c.mag_new_t
+                        || (!s.mag_ref_valid && s.cand_t >= c.mag_new_first_t))
+                {
+                    s.mag_ref = s.cand;
+                    s.mag_ref_valid = true;
+                    dist = false;
+                    s.undist_t = c.mag_min_undist_t;
+                }
+            } else {
+                s.cand_t = zero;
+                s.cand = cur;
+            }
+            // gain
+            let mut k = dt * c.inv_tau_mag;
+            if dist {
+                if s.reject_t <= c.mag_max_reject_t {
+                    s.reject_t = (s.reject_t + dt).min(c.mag_max_reject_t + dt);
+                    k = zero;
+                } else {
+                    k *= c.inv_mag_reject_factor;
+                }
+            } else {
+                s.reject_t = (s.reject_t - c.mag_reject_factor * dt).max(zero);
+            }
+            if s.k_mag_init > zero {
+                k = k.max(s.k_mag_init);
+                s.k_mag_init = next_init_gain(s.k_mag_init, dt, c.tau_mag);
+            }
+            let k = k.min(one);
+            mag_disturbed = dist;
+            if k > zero && hh > zero {
+                let [ch, sh] = s.head;
+                let cd = ch * ch - sh * sh;
+                let sd = T::TWO * ch * sh;
+                let x9 = cd * m_e[0] - sd * m_e[1];
+                let y9 = sd * m_e[0] + cd * m_e[1];
+                let [tx, ty] = c.target;
+                let e = (x9 * ty - y9 * tx).atan2(x9 * tx + y9 * ty);
+                let (sp, cp) = sin_cos_small(k * e * T::HALF);
+                let mut hq = [ch * cp - sh * sp, sh * cp + ch * sp];
+                let f = one + T::HALF - T::HALF * (hq[0] * hq[0] + hq[1] * hq[1]);
+                hq[0] *= f;
+                hq[1] *= f;
+                s.head = hq;
+                mag_used = true;
+            }
+        }
+
+        s.started = true;
+        s.status = Status {
+            rest,
+            acc_rejected,
+            mag_disturbed,
+            mag_used,
+            mag_reference: s.mag_ref_valid,
+        };
+        if !s.is_valid() {
+            return Err(Error::Saturated);
+        }
+        self.s = s;
+        Ok(s.status)
+    }
+
+    /// Orientation: rotates sensor-frame vectors into NED, `v_n = q v_s q*`, with `w ≥ 0`.
+    #[inline]
+    pub fn quaternion(&self) -> Quaternion<T> {
+        let q6 = qmul(&self.s.q_acc, &self.s.q_gyr);
+        let [ch, sh] = self.s.head;
+        let q = [
+            ch * q6[0] - sh * q6[3],
+            ch * q6[1] - sh * q6[2],
+            ch * q6[2] + sh * q6[1],
+            ch * q6[3] + sh * q6[0],
+        ];
+        positive_w(q)
+    }
+
+    /// The 6D orientation (gyroscope and accelerometer only, heading from integration).
+    pub fn quaternion_6d(&self) -> Quaternion<T> {
+        positive_w(qmul(&self.s.q_acc, &self.s.q_gyr))
+    }
+
+    /// The DCM `R = C_{s←n}` (`v_s = R v_n`) of [`Ahrs::quaternion`].
+    pub fn dcm(&self) -> Matrix3<T> {
+        self.quaternion().to_dcm()
+    }
+
+    /// Gyroscope bias estimate [rad/s], sensor frame (subtracted from the reading).
+    pub fn bias(&self) -> [T; 3] {
+        self.s.bias
+    }
+
+    /// Status of the last successful update.
+    pub fn status(&self) -> Status {
+        self.s.status
+    }
+
+    /// The magnetic reference `(norm, dip)` (dip in rad, positive downwards), once established.
+    pub fn mag_reference(&self) -> Option<(T, T)> {
+        if self.s.mag_ref_valid {
+            let r = self.s.mag_ref;
+            Some((r[0], r[2].atan2(r[1])))
+        } else {
+            None
+        }
+    }
+
+    /// Heading offset `δ` [rad] applied on top of the 6D orientation (rotation about NED z).
+    pub fn heading_offset(&self) -> T {
+        T::TWO * self.s.head[1].atan2(self.s.head[0])
+    }
+
+    /// Sets the gyroscope bias estimate (e.g. from a previous run). Error
+    /// [`Error::NonFinite`] for an invalid value (state untouched).
+    pub fn set_bias(&mut self, bias: [T; 3]) -> Result<(), Error> {
+        if !valid(&bias) {
+            return Err(Error::NonFinite);
+        }
+        self.s.bias = bias;
+        Ok(())
+    }
+}
+
+/// Row-major rotation matrix of `v_e = q v_s q*` (row `i` = E axis `i` in S coordinates).
+#[inline(always)]
+fn rot_matrix<T: Real>(q: &Q<T>) -> [T; 9] {
+    let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
+    let two = T::TWO;
+    let one = T::one();
+    [
+        one - two * (y * y + z * z),
+        two * (x * y - w * z),
+        two * (x * z + w * y),
+        two * (x * y + w * z),
+        one - two * (x * x + z * z),
+        two * (y * z - w * x),
+        two * (x * z - w * y),
+        two * (y * z + w * x),
+        one - two * (x * x + y * y),
+    ]
+}
+
+fn positive_w<T: Real>(q: Q<T>) -> Quaternion<T> {
+    if q[0] < T::zero() {
+        Quaternion::new(-q[0], -q[1], -q[2], -q[3])
+    } else {
+        Quaternion::new(q[0], q[1], q[2], q[3])
+    }
+}
+
+/// `q_ES = q_EN ⊗ q_NS` with `q_EN = [0, 1/√2, 1/√2, 0]` (half a turn about (x+y)/√2: swaps x and
+/// y, negates z): a NED-referenced quaternion as an ENU-referenced one (BROAD's convention).
+/// Returns `w ≥ 0`.
+pub fn enu_from_ned<T: Real>(q: &Quaternion<T>) -> Quaternion<T> {
+    // [0, a, a, 0] ⊗ [w, x, y, z] = a [−(x + y), w + z, w − z, y − x]
+    let a = T::from_f64(core::f64::consts::FRAC_1_SQRT_2);
+    positive_w([
+        -a * (q.x + q.y),
+        a * (q.w + q.z),
+        a * (q.w - q.z),
+        a * (q.y - q.x),
+    ])
+}

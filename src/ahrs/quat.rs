@@ -1,0 +1,62 @@
+//! Small quaternion and vector kernels on plain arrays (Hamilton, scalar first), written out so
+//! the per-sample path has no trigonometry and no more square roots than it needs.
+
+use crate::Real;
+
+pub(crate) type Q<T> = [T; 4];
+pub(crate) type V<T> = [T; 3];
+
+/// Hamilton product `a ⊗ b`.
+#[inline(always)]
+pub(crate) fn qmul<T: Real>(a: &Q<T>, b: &Q<T>) -> Q<T> {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+
+/// `q ⊗ [0, v] ⊗ q*` for a unit `q`, as `v + w t + q_v × t` with `t = 2 q_v × v`.
+#[inline(always)]
+pub(crate) fn qrot<T: Real>(q: &Q<T>, v: &V<T>) -> V<T> {
+    let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
+    let tx = T::TWO * (y * v[2] - z * v[1]);
+    let ty = T::TWO * (z * v[0] - x * v[2]);
+    let tz = T::TWO * (x * v[1] - y * v[0]);
+    [
+        v[0] + w * tx + (y * tz - z * ty),
+        v[1] + w * ty + (z * tx - x * tz),
+        v[2] + w * tz + (x * ty - y * tx),
+    ]
+}
+
+/// `q* ⊗ [0, v] ⊗ q` (the inverse rotation) for a unit `q`.
+#[inline(always)]
+pub(crate) fn qrot_inv<T: Real>(q: &Q<T>, v: &V<T>) -> V<T> {
+    qrot(&[q[0], -q[1], -q[2], -q[3]], v)
+}
+
+/// Squared norm of a 4-vector.
+#[inline(always)]
+pub(crate) fn norm2_4<T: Real>(q: &Q<T>) -> T {
+    q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]
+}
+
+/// One Newton step towards unit norm without a square root: `q ← q (3 − |q|²)/2`.
+///
+/// For `|q|² = 1 + ε` the result has `|q|² = 1 − 3ε²/4 + O(ε³)`; called every sample on a
+/// quaternion that a sample moves by `O(ε)`, it keeps the norm at 1 to the type's resolution.
+#[inline(always)]
+pub(crate) fn renorm_newton<T: Real>(q: &mut Q<T>) {
+    let f = T::one() + T::HALF - T::HALF * norm2_4(q);
+    for c in q.iter_mut() {
+        *c *= f;
+    }
+}
+
+/// Is every element valid (finite / not saturated)?
+#[inline(always)]
+pub(crate) fn valid<T: Real, const N: usize>(v: &[T; N]) -> bool {
+    v.iter().all(|x| x.is_valid())
+}
