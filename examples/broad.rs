@@ -53,7 +53,11 @@ fn load(path: &str) -> Rec {
     };
     for l in lines {
         let l = l.expect("read");
-        let v: Vec<f64> = l.trim().split(',').map(|x| x.parse::<f64>().unwrap_or(f64::NAN)).collect();
+        let v: Vec<f64> = l
+            .trim()
+            .split(',')
+            .map(|x| x.parse::<f64>().unwrap_or(f64::NAN))
+            .collect();
         rec.t.push(v[it]);
         rec.gyr.push([v[ig], v[ig + 1], v[ig + 2]]);
         rec.acc.push([v[ia], v[ia + 1], v[ia + 2]]);
@@ -76,20 +80,37 @@ fn run<T: Real>(rec: &Rec, nine_d: bool) -> (Vec<[f64; 4]>, f64, usize) {
     let n = gyr.len();
     let mut dts = Vec::with_capacity(n);
     for i in 0..n {
-        let dt = if i == 0 { rec.t[1] - rec.t[0] } else { rec.t[i] - rec.t[i - 1] };
+        let dt = if i == 0 {
+            rec.t[1] - rec.t[0]
+        } else {
+            rec.t[i] - rec.t[i - 1]
+        };
         dts.push(T::from_f64(dt));
     }
     let mut cfg = AhrsConfig::default();
     let ev = |n: &str| std::env::var(n).ok().map(|v| v.parse::<f64>().unwrap());
-    if let Some(v) = ev("TAU_ACC") { cfg.tau_acc = v; }
-    if let Some(v) = ev("TAU_MAG") { cfg.tau_mag = v; }
-    if let Some(v) = ev("TAU_BM") { cfg.tau_bias_motion = v; }
-    if let Some(v) = ev("TAU_BR") { cfg.tau_bias_rest = v; }
-    if let Some(v) = ev("ACC_REJ") { cfg.acc_rejection = v; }
-    if let Some(v) = ev("MAG_NORM_TH") { cfg.mag_norm_th = v; }
-    if let Some(v) = ev("MAG_DIP_TH") { cfg.mag_dip_th = v.to_radians(); }
+    if let Some(v) = ev("TAU_ACC") {
+        cfg.tau_acc = v;
+    }
+    if let Some(v) = ev("TAU_MAG") {
+        cfg.tau_mag = v;
+    }
+    if let Some(v) = ev("TAU_BM") {
+        cfg.tau_bias_motion = v;
+    }
+    if let Some(v) = ev("TAU_BR") {
+        cfg.tau_bias_rest = v;
+    }
+    if let Some(v) = ev("MAG_NORM_TH") {
+        cfg.mag_norm_th = v;
+    }
+    if let Some(v) = ev("MAG_DIP_TH") {
+        cfg.mag_dip_th = v.to_radians();
+    }
     let mut f = Ahrs::<T>::new(&cfg).expect("config");
-    let mut nrest = 0usize; let mut naccrej = 0usize; let mut nmagdist = 0usize;
+    let mut nrest = 0usize;
+    let mut naccrej = 0usize;
+    let mut nmagdist = 0usize;
     let mut out = vec![attitude::so3::Quaternion::<T>::identity(); n];
     let mut errors = 0;
     let t0 = Instant::now();
@@ -101,12 +122,22 @@ fn run<T: Real>(rec: &Rec, nine_d: bool) -> (Vec<[f64; 4]>, f64, usize) {
         };
         match r {
             Err(_) => errors += 1,
-            Ok(st) => { nrest += st.rest as usize; naccrej += st.acc_rejected as usize; nmagdist += st.mag_disturbed as usize; }
+            Ok(st) => {
+                nrest += st.rest as usize;
+                nmagdist += st.mag_disturbed as usize;
+            }
         }
         out[i] = f.quaternion();
     }
     let ns = t0.elapsed().as_nanos() as f64 / n as f64;
-    if std::env::var("VERBOSE").is_ok() { eprintln!("9d={nine_d} rest {nrest} accrej {naccrej} magdist {nmagdist} bias {:?} magref {:?}", f.bias().map(|b| b.to_f64().to_degrees()), f.mag_reference().map(|(a,b)| (a.to_f64(), b.to_f64().to_degrees()))); }
+    if std::env::var("VERBOSE").is_ok() {
+        eprintln!(
+            "9d={nine_d} rest {nrest} accrej {naccrej} magdist {nmagdist} bias {:?} magref {:?}",
+            f.bias().map(|b| b.to_f64().to_degrees()),
+            f.mag_reference()
+                .map(|(a, b)| (a.to_f64(), b.to_f64().to_degrees()))
+        );
+    }
     let q = out
         .iter()
         .map(|q| {
@@ -177,7 +208,9 @@ fn main() {
         }
         i += 1;
     }
-    let file = file.expect("usage: broad FILE.csv[.gz] [--scalar f32|f64|i8f24] [--frame enu --out FILE] [--6d]");
+    let file = file.expect(
+        "usage: broad FILE.csv[.gz] [--scalar f32|f64|i8f24] [--frame enu --out FILE] [--6d]",
+    );
     let rec = load(&file);
     let go = |nine: bool| match scalar.as_str() {
         "f64" => run::<f64>(&rec, nine),
@@ -214,7 +247,12 @@ fn main() {
             } else {
                 // back to NED: q_NS = conj(q_EN) ⊗ q_ES = q_EN ⊗ q_ES (q_EN is its own inverse up to sign)
                 let a = std::f64::consts::FRAC_1_SQRT_2;
-                let n = [-a * (q[1] + q[2]), a * (q[0] + q[3]), a * (q[0] - q[3]), a * (q[2] - q[1])];
+                let n = [
+                    -a * (q[1] + q[2]),
+                    a * (q[0] + q[3]),
+                    a * (q[0] - q[3]),
+                    a * (q[2] - q[1]),
+                ];
                 writeln!(w, "{t:.4},{:.9},{:.9},{:.9},{:.9}", n[0], n[1], n[2], n[3]).unwrap();
             }
         }

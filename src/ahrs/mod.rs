@@ -24,9 +24,11 @@
 //!    linear acceleration integrates to a bounded velocity change, so its low-pass tends to
 //!    zero, while gravity stays constant: the filtered vector is gravity even during strong
 //!    translational motion. `q_acc` (a rotation about horizontal axes only) is updated so that
-//!    the filtered vector points exactly up. If the filtered vector's norm departs from `g` by
-//!    more than [`AhrsConfig::acc_rejection`] (sustained acceleration, e.g. a vehicle in a
-//!    turn), the correction is skipped and [`Status::acc_rejected`] is set.
+//!    the filtered vector points exactly up. Limit: an acceleration sustained for longer than
+//!    `tau_acc` (a vehicle accelerating or turning) is indistinguishable from a tilt without
+//!    velocity aiding, and tilts the estimate (no norm test helps: a horizontal acceleration
+//!    `h` tilts the filtered vector by `atan h` long before its norm `√(1+h²)` departs from
+//!    `g` enough to be detected, and a vertical one changes the norm without tilting).
 //! 3. `q_δ` is a rotation about the **vertical** axis only, so the magnetometer can change the
 //!    heading but never the inclination. The magnetometer, rotated by `q_acc ⊗ q_gyr`, gives a
 //!    horizontal direction; `δ` moves towards the angle that aligns it with north at the rate
@@ -93,10 +95,6 @@ pub struct AhrsConfig {
     pub tau_acc: f64,
     /// Heading correction time constant (default 9 s).
     pub tau_mag: f64,
-    /// Skip the inclination correction when the low-passed specific force's norm differs from
-    /// `gravity` by more than this fraction (default 0.2: 20 % of g sustained for seconds is a
-    /// vehicle-like acceleration, not gravity). `f64::INFINITY` disables.
-    pub acc_rejection: f64,
     /// Rest detection: gyro deviation threshold (default 2 °/s).
     pub rest_th_gyr: f64,
     /// Rest detection: accelerometer deviation threshold, in the unit of `gravity`
@@ -146,7 +144,6 @@ impl Default for AhrsConfig {
             gravity: 9.81,
             tau_acc: 3.0,
             tau_mag: 9.0,
-            acc_rejection: 0.2,
             rest_th_gyr: 2.0 * deg,
             rest_th_acc: 0.5 / 9.81,
             rest_filter_tau: 0.5,
@@ -173,8 +170,6 @@ impl Default for AhrsConfig {
 pub struct Status {
     /// Rest detected (the bias is being estimated from the low-passed gyroscope).
     pub rest: bool,
-    /// The inclination correction was skipped (sustained non-gravitational acceleration).
-    pub acc_rejected: bool,
     /// The magnetometer was judged disturbed (norm or dip off the reference).
     pub mag_disturbed: bool,
     /// The magnetometer corrected the heading in this update (false in 6D mode).
@@ -193,8 +188,6 @@ struct Coeffs<T> {
     two_zeta_w: T,
     inv_tau_mag: T,
     tau_mag: T,
-    acc_rej: T,
-    acc_rej_on: bool,
     rest_th_gyr2: T,
     rest_th_acc2: T,
     inv_rest_tau: T,
@@ -295,7 +288,6 @@ impl<T: Real> Coeffs<T> {
                 )
             }
         };
-        let acc_rej_on = cfg.acc_rejection.is_finite();
         let tau_bm = inv_or_zero(cfg.tau_bias_motion)?;
         let factor = finite_pos(cfg.mag_rejection_factor)?;
         Ok(Coeffs {
@@ -306,8 +298,6 @@ impl<T: Real> Coeffs<T> {
             two_zeta_w: conv(2.0 / cfg.tau_acc)?,
             inv_tau_mag: conv(1.0 / finite_pos(cfg.tau_mag)?)?,
             tau_mag: conv(cfg.tau_mag)?,
-            acc_rej: if acc_rej_on { conv(pos(cfg.acc_rejection)?)? } else { T::zero() },
-            acc_rej_on,
             rest_th_gyr2: conv(finite_pos(cfg.rest_th_gyr)?.powi(2))?,
             rest_th_acc2: conv(finite_pos(cfg.rest_th_acc)?.powi(2))?,
             inv_rest_tau: conv(1.0 / finite_pos(cfg.rest_filter_tau)?)?,
@@ -408,7 +398,10 @@ fn check_vec<T: Real>(v: &V<T>) -> Result<T, Error> {
         return Err(Error::NonFinite);
     }
     let n = T::hypot3(v[0], v[1], v[2]);
-    if !(n > T::zero()) || !n.is_valid() {
+    if !n.is_valid() {
+        return Err(Error::Saturated);
+    }
+    if !(n > T::zero()) {
         return Err(Error::ZeroVector);
     }
     Ok(n)
@@ -432,7 +425,8 @@ fn next_init_gain<T: Real>(k: T, dt: T, tau: T) -> T {
 fn sin_cos_small<T: Real>(phi: T) -> (T, T) {
     if phi.abs() <= T::from_f64(0.05) {
         let p2 = phi * phi;
-        let s = phi * (T::one() - p2 * T::from_f64(1.0 / 6.0) * (T::one() - p2 * T::from_f64(0.05)));
+        let s =
+            phi * (T::one() - p2 * T::from_f64(1.0 / 6.0) * (T::one() - p2 * T::from_f64(0.05)));
         let c = T::one() - p2 * T::HALF * (T::one() - p2 * T::from_f64(1.0 / 12.0));
         (s, c)
     } else {
@@ -446,7 +440,10 @@ impl<T: Real> Ahrs<T> {
     /// represent.
     pub fn new(config: &AhrsConfig) -> Result<Self, Error> {
         let c = Coeffs::new(config)?;
-        Ok(Ahrs { s: State::new(&c), c })
+        Ok(Ahrs {
+            s: State::new(&c),
+            c,
+        })
     }
 
     /// Back to the initial state (same configuration).
@@ -566,8 +563,7 @@ impl<T: Real> Ahrs<T> {
         // ---- inclination correction: rotate the filtered vector to "up" (NED −z) ----
         let a_e = qrot(&s.q_acc, &s.acc_lp);
         let an = T::hypot3(a_e[0], a_e[1], a_e[2]);
-        let acc_rejected = !(an > zero) || (c.acc_rej_on && (an - one).abs() > c.acc_rej);
-        if !acc_rejected {
+        if an > zero {
             let inv = one / an;
             let u = scale3(&a_e, inv);
             // minimal rotation taking u to (0, 0, −1): axis u × (0,0,−1) = (−u_y, u_x, 0),
@@ -690,7 +686,6 @@ impl<T: Real> Ahrs<T> {
         s.started = true;
         s.status = Status {
             rest,
-            acc_rejected,
             mag_disturbed,
             mag_used,
             mag_reference: s.mag_ref_valid,

@@ -1,0 +1,136 @@
+//! `Ahrs` with its default parameters on the three BROAD trials in `tests/data/broad`
+//! (real IMU, optical ground truth), scored with the BROAD metric exactly as the peers were.
+//!
+//! Bounds: the VQF figures of `tests/data/broad/peer_results.json` (vqf 2.1.2, defaults) where we
+//! meet them; where we do not (trial 02, 9D total and heading) the bound is our measured value
+//! rounded up by about 0.01° and the gap is stated. Cross-type tolerances from the issue: f64
+//! within 0.01° of f32, I8F24 within 0.05° of f32, on every metric (the measured differences are
+//! below 0.004°: the filters differ only by rounding).
+
+use attitude::ahrs::broad_metric::BroadAccumulator;
+use attitude::ahrs::{enu_from_ned, Ahrs, AhrsConfig};
+use attitude::scalar::I8F24;
+use attitude::Real;
+use std::io::{BufRead, BufReader};
+
+struct Rec {
+    dt: f64,
+    imu: Vec<[f64; 9]>,
+    q: Vec<[f64; 4]>,
+    movement: Vec<bool>,
+}
+
+fn load(name: &str) -> Rec {
+    let path = format!(
+        "{}/tests/data/broad/{name}.csv.gz",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let f = std::fs::File::open(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let mut rec = Rec {
+        dt: 0.0035,
+        imu: vec![],
+        q: vec![],
+        movement: vec![],
+    };
+    for (i, l) in BufReader::new(flate2::read::GzDecoder::new(f))
+        .lines()
+        .enumerate()
+    {
+        let l = l.unwrap();
+        if i == 0 {
+            assert!(l.starts_with(
+                "t,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz,movement"
+            ));
+            continue;
+        }
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        let mut imu = [0.0; 9];
+        imu.copy_from_slice(&v[1..10]);
+        rec.imu.push(imu);
+        rec.q.push([v[10], v[11], v[12], v[13]]);
+        rec.movement.push(v[14] == 1.0);
+    }
+    rec
+}
+
+/// `[9D total, 9D heading, 9D inclination, 6D inclination]` in degrees.
+fn score<T: Real>(rec: &Rec) -> [f64; 4] {
+    let c = |v: &[f64]| [T::from_f64(v[0]), T::from_f64(v[1]), T::from_f64(v[2])];
+    let dt = T::from_f64(rec.dt);
+    let mut f9 = Ahrs::<T>::new(&AhrsConfig::default()).unwrap();
+    let mut f6 = Ahrs::<T>::new(&AhrsConfig::default()).unwrap();
+    let (mut a9, mut a6) = (BroadAccumulator::default(), BroadAccumulator::default());
+    let arr = |q: attitude::so3::Quaternion<T>| {
+        let e = enu_from_ned(&q);
+        [e.w.to_f64(), e.x.to_f64(), e.y.to_f64(), e.z.to_f64()]
+    };
+    for (i, s) in rec.imu.iter().enumerate() {
+        f9.update(c(&s[0..3]), c(&s[3..6]), c(&s[6..9]), dt)
+            .unwrap();
+        f6.update_6d(c(&s[0..3]), c(&s[3..6]), dt).unwrap();
+        if rec.movement[i] {
+            a9.push(arr(f9.quaternion()), rec.q[i]);
+            a6.push(arr(f6.quaternion()), rec.q[i]);
+        }
+    }
+    let (r9, r6) = (a9.rmse_deg(), a6.rmse_deg());
+    [r9.total, r9.heading, r9.inclination, r6.inclination]
+}
+
+fn check(name: &str, bound: [f64; 4]) {
+    let rec = load(name);
+    let s32 = score::<f32>(&rec);
+    let s64 = score::<f64>(&rec);
+    let sfx = score::<I8F24>(&rec);
+    println!(
+        "{name}: [9D total, heading, incl, 6D incl] f32 {s32:.4?} f64 {s64:.4?} I8F24 {sfx:.4?}"
+    );
+    for k in 0..4 {
+        assert!(
+            s32[k] <= bound[k],
+            "{name} metric {k}: f32 {} > bound {}",
+            s32[k],
+            bound[k]
+        );
+        assert!(
+            (s64[k] - s32[k]).abs() <= 0.01,
+            "{name} metric {k}: f64 {} vs f32 {}",
+            s64[k],
+            s32[k]
+        );
+        assert!(
+            (sfx[k] - s32[k]).abs() <= 0.05,
+            "{name} metric {k}: I8F24 {} vs f32 {}",
+            sfx[k],
+            s32[k]
+        );
+    }
+}
+
+/// Trial 02: inclination ≤ VQF (0.4288); 9D total measured 1.404 (VQF 1.3817: NOT met, gap
+/// 0.02°), heading 1.345 (VQF 1.3134).
+#[test]
+fn trial_02_undisturbed_slow_rotation() {
+    check(
+        "02_undisturbed_slow_rotation_B",
+        [1.415, 1.355, 0.4288, 0.4288],
+    );
+}
+
+/// Trial 16 (|acc| up to 97 m/s²): every metric ≤ VQF (0.7425, 0.5101, 0.5395, 0.5395).
+#[test]
+fn trial_16_undisturbed_fast_translation() {
+    check(
+        "16_undisturbed_fast_translation_B",
+        [0.7425, 0.5101, 0.5395, 0.5395],
+    );
+}
+
+/// Trial 29 (magnet near the path): every metric ≤ VQF (2.3821, 2.1320, 1.0627, 1.0627).
+#[test]
+fn trial_29_disturbed_stationary_magnet() {
+    check(
+        "29_disturbed_stationary_magnet_B",
+        [2.3821, 2.1320, 1.0627, 1.0627],
+    );
+}

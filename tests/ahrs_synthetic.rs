@@ -1,0 +1,629 @@
+//! `Ahrs` mechanisms, each isolated on synthetic data with a known truth.
+//!
+//! The simulator integrates a body rate exactly (f64), and produces the sensor readings of an
+//! ideal IMU: `gyr = ω + b`, `acc = Rᵀ(a_n − g_n)` with `g_n = (0, 0, 9.81)` (NED, so a resting
+//! accelerometer reads `+9.81` along the up axis), `mag = Rᵀ m_n`. Errors are the BROAD split
+//! (inclination / heading about NED's vertical) of `q_est ⊗ conj(q_true)`.
+//! Tolerances are stated per test (and per scalar type where the type matters).
+
+use attitude::ahrs::broad_metric::broad_error;
+use attitude::ahrs::{Ahrs, AhrsConfig};
+use attitude::scalar::I8F24;
+use attitude::{Error, Real};
+use proptest::prelude::*;
+
+const G: f64 = 9.81;
+
+fn qmul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+fn rot(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+    let p = qmul(
+        qmul(q, [0.0, v[0], v[1], v[2]]),
+        [q[0], -q[1], -q[2], -q[3]],
+    );
+    [p[1], p[2], p[3]]
+}
+fn rot_inv(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+    rot([q[0], -q[1], -q[2], -q[3]], v)
+}
+fn axis_angle(axis: [f64; 3], angle: f64) -> [f64; 4] {
+    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+    if n == 0.0 {
+        return [1.0, 0.0, 0.0, 0.0];
+    }
+    let (s, c) = (angle / 2.0).sin_cos();
+    [c, s * axis[0] / n, s * axis[1] / n, s * axis[2] / n]
+}
+fn euler(roll: f64, pitch: f64, yaw: f64) -> [f64; 4] {
+    // body → NED for 3-2-1 angles: q = q_z(yaw) q_y(pitch) q_x(roll)
+    qmul(
+        axis_angle([0.0, 0.0, 1.0], yaw),
+        qmul(
+            axis_angle([0.0, 1.0, 0.0], pitch),
+            axis_angle([1.0, 0.0, 0.0], roll),
+        ),
+    )
+}
+fn field(norm: f64, dip_deg: f64, decl_deg: f64) -> [f64; 3] {
+    let (d, c) = (dip_deg.to_radians(), decl_deg.to_radians());
+    [
+        norm * d.cos() * c.cos(),
+        norm * d.cos() * c.sin(),
+        norm * d.sin(),
+    ]
+}
+
+/// Truth and readings of one sample.
+#[derive(Clone, Copy)]
+struct Sample {
+    q: [f64; 4],
+    gyr: [f64; 3],
+    acc: [f64; 3],
+    mag: [f64; 3],
+}
+
+/// Simulates `n` samples at `dt`: body rate `w(t)` [rad/s, S frame], linear acceleration
+/// `a(t)` [m/s², NED], field `m(t)` [NED], gyro bias `b`.
+fn simulate(
+    q0: [f64; 4],
+    n: usize,
+    dt: f64,
+    w: impl Fn(f64) -> [f64; 3],
+    a: impl Fn(f64) -> [f64; 3],
+    m: impl Fn(f64) -> [f64; 3],
+    b: [f64; 3],
+) -> Vec<Sample> {
+    let mut q = q0;
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let t = i as f64 * dt;
+        // the rate of the step ending at t (midpoint), integrated exactly as a constant
+        let wm = w(t - dt / 2.0);
+        if i > 0 {
+            let th = (wm[0] * wm[0] + wm[1] * wm[1] + wm[2] * wm[2]).sqrt() * dt;
+            q = qmul(q, axis_angle(wm, th));
+        }
+        let an = a(t);
+        let f = [an[0], an[1], an[2] - G];
+        out.push(Sample {
+            q,
+            gyr: [wm[0] + b[0], wm[1] + b[1], wm[2] + b[2]],
+            acc: rot_inv(q, f),
+            mag: rot_inv(q, m(t)),
+        });
+    }
+    out
+}
+
+fn conv<T: Real>(v: [f64; 3]) -> [T; 3] {
+    v.map(T::from_f64)
+}
+fn q_of<T: Real>(f: &Ahrs<T>, six: bool) -> [f64; 4] {
+    let q = if six {
+        f.quaternion_6d()
+    } else {
+        f.quaternion()
+    };
+    [q.w.to_f64(), q.x.to_f64(), q.y.to_f64(), q.z.to_f64()]
+}
+
+/// Runs the samples; returns per-sample (inclination, heading) errors in degrees.
+fn run<T: Real>(f: &mut Ahrs<T>, s: &[Sample], dt: f64, nine: bool) -> Vec<(f64, f64)> {
+    let dt = T::from_f64(dt);
+    s.iter()
+        .map(|x| {
+            if nine {
+                f.update(conv(x.gyr), conv(x.acc), conv(x.mag), dt).unwrap();
+            } else {
+                f.update_6d(conv(x.gyr), conv(x.acc), dt).unwrap();
+            }
+            let e = broad_error(q_of(f, false), x.q);
+            (e.inclination.to_degrees(), e.heading.to_degrees())
+        })
+        .collect()
+}
+
+fn new<T: Real>() -> Ahrs<T> {
+    Ahrs::new(&AhrsConfig::default()).unwrap()
+}
+
+fn zero3(_: f64) -> [f64; 3] {
+    [0.0; 3]
+}
+
+/// Fast initial convergence: the first sample already gives inclination and heading (running-mean
+/// gains start at 1). Tolerances: the sample's rounding through a few rotations and one square
+/// root: f64 1e-9°, f32 2e-4°, I8F24 2e-3° (24 fraction bits, and the first correction is a
+/// large rotation).
+fn first_sample_exact<T: Real>(tol: f64) {
+    for (r, p, y) in [
+        (30.0, -20.0, 100.0),
+        (170.0, 10.0, -150.0),
+        (-60.0, 80.0, 45.0),
+    ] {
+        let q0 = euler(f64::to_radians(r), f64::to_radians(p), f64::to_radians(y));
+        let s = simulate(
+            q0,
+            1,
+            0.01,
+            zero3,
+            zero3,
+            |_| field(48.0, 60.0, 0.0),
+            [0.0; 3],
+        );
+        let mut f = new::<T>();
+        let e = run(&mut f, &s, 0.01, true)[0];
+        assert!(
+            e.0 < tol && e.1 < tol,
+            "{} ({r},{p},{y}): incl {} heading {}",
+            T::NAME,
+            e.0,
+            e.1
+        );
+    }
+}
+#[test]
+fn first_sample_gives_inclination_and_heading() {
+    first_sample_exact::<f64>(1e-9);
+    first_sample_exact::<f32>(2e-4);
+    first_sample_exact::<I8F24>(2e-3);
+}
+
+/// Inclination never depends on the magnetometer: a 9D run fed a wildly varying "magnetometer"
+/// has bit-identical 6D part (`quaternion_6d`) to a 6D run, and its output's inclination equals
+/// the 6D inclination to rounding (1e-9° f64).
+#[test]
+fn magnetometer_cannot_tilt() {
+    let dt = 0.005;
+    let s = simulate(
+        euler(0.2, -0.1, 0.5),
+        6000,
+        dt,
+        |t| [0.8 * (1.3 * t).sin(), 0.6 * (0.7 * t).cos(), 0.5],
+        |t| [2.0 * (3.0 * t).sin(), 0.0, 1.0 * (2.0 * t).cos()],
+        |t| {
+            [
+                40.0 * (5.0 * t).sin(),
+                80.0 * (0.3 * t).cos(),
+                10.0 + 30.0 * (t * 7.0).sin(),
+            ]
+        },
+        [0.01, -0.02, 0.005],
+    );
+    let mut f9 = new::<f64>();
+    let mut f6 = new::<f64>();
+    for x in &s {
+        f9.update(x.gyr, x.acc, x.mag, dt).unwrap();
+        f6.update_6d(x.gyr, x.acc, dt).unwrap();
+        assert_eq!(q_of(&f9, true), q_of(&f6, true));
+        let i9 = broad_error(q_of(&f9, false), x.q).inclination;
+        let i6 = broad_error(q_of(&f6, false), x.q).inclination;
+        assert!((i9 - i6).abs().to_degrees() < 1e-9);
+    }
+}
+
+/// Strong, bounded linear acceleration (about 1.4 g peak, 0.9-1.7 Hz, three axes) while the
+/// sensor turns: the low-pass in the quasi-inertial frame keeps the inclination error small,
+/// while the accelerometer alone would be off by up to ~50°. Bound: RMS < 0.5° and max < 1.2° after
+/// the first 15 s (measured about 0.2° / 0.5°; Butterworth attenuation (0.075/f)² at 0.9 Hz is
+/// 0.7 % of 14 m/s²).
+fn linear_acceleration<T: Real>() {
+    let dt = 0.005;
+    let a = |t: f64| {
+        let p = 2.0 * std::f64::consts::PI;
+        [
+            10.0 * (p * 0.9 * t).sin(),
+            8.0 * (p * 1.3 * t + 1.0).sin(),
+            6.0 * (p * 1.7 * t).cos(),
+        ]
+    };
+    let s = simulate(
+        euler(0.3, 0.2, 0.0),
+        12000,
+        dt,
+        |t| [0.1 * t.cos(), -0.2, 0.5],
+        a,
+        |_| field(50.0, 60.0, 0.0),
+        [0.0; 3],
+    );
+    let raw_max = s
+        .iter()
+        .map(|x| {
+            let up = rot(x.q, x.acc);
+            (up[0].hypot(up[1])).atan2(-up[2]).to_degrees()
+        })
+        .fold(0.0, f64::max);
+    assert!(raw_max > 40.0, "scenario too weak: {raw_max}");
+    let mut f = new::<T>();
+    let e = run(&mut f, &s, dt, false);
+    let tail = &e[3000..];
+    let rms = (tail.iter().map(|x| x.0 * x.0).sum::<f64>() / tail.len() as f64).sqrt();
+    let max = tail.iter().map(|x| x.0).fold(0.0, f64::max);
+    assert!(rms < 0.5 && max < 1.2, "{}: rms {rms} max {max}", T::NAME);
+}
+#[test]
+fn survives_strong_linear_acceleration() {
+    linear_acceleration::<f64>();
+    linear_acceleration::<f32>();
+    linear_acceleration::<I8F24>();
+}
+
+/// Rest detection and bias at rest: a resting IMU with a 0.5..0.8 °/s bias and gyro noise: rest
+/// is detected after `rest_min_time`, and the bias converges (time constant 3 s) to within
+/// 0.01 °/s after 20 s, for every scalar type (I8F24 resolves 6e-8 rad/s).
+fn bias_at_rest<T: Real>() {
+    let dt = 0.01;
+    let b = [
+        0.5f64.to_radians(),
+        -0.8f64.to_radians(),
+        0.3f64.to_radians(),
+    ];
+    let mut s = simulate(
+        euler(0.4, -0.3, 1.0),
+        2000,
+        dt,
+        zero3,
+        zero3,
+        |_| field(45.0, 65.0, 0.0),
+        b,
+    );
+    // deterministic noise, 0.05 °/s and 0.02 m/s² amplitude
+    for (i, x) in s.iter_mut().enumerate() {
+        let n = |k: usize| (((i * 7919 + k * 104729) % 1000) as f64 / 500.0 - 1.0);
+        for k in 0..3 {
+            x.gyr[k] += 0.05f64.to_radians() * n(k);
+            x.acc[k] += 0.02 * n(k + 3);
+        }
+    }
+    let mut f = new::<T>();
+    let dtt = T::from_f64(dt);
+    let mut first_rest = None;
+    for (i, x) in s.iter().enumerate() {
+        let st = f
+            .update(conv(x.gyr), conv(x.acc), conv(x.mag), dtt)
+            .unwrap();
+        if st.rest && first_rest.is_none() {
+            first_rest = Some(i);
+        }
+    }
+    let fr = first_rest.expect("rest never detected");
+    assert!((148..=152).contains(&fr), "rest after {fr} samples");
+    let be = f.bias();
+    for k in 0..3 {
+        let err = (be[k].to_f64() - b[k]).abs().to_degrees();
+        assert!(err < 0.01, "{}: bias error {err} °/s", T::NAME);
+    }
+}
+#[test]
+fn bias_converges_at_rest() {
+    bias_at_rest::<f64>();
+    bias_at_rest::<f32>();
+    bias_at_rest::<I8F24>();
+}
+
+/// Rest detection refuses motion: a slow 3 °/s rotation is not rest (the low-passed rate exceeds
+/// the 2 °/s limit), so the rotation is not learnt as bias.
+#[test]
+fn slow_rotation_is_not_rest() {
+    let dt = 0.01;
+    let s = simulate(
+        euler(0.0, 0.0, 0.0),
+        2000,
+        dt,
+        |_| [0.0, 0.0, 3f64.to_radians()],
+        zero3,
+        |_| field(45.0, 65.0, 0.0),
+        [0.0; 3],
+    );
+    let mut f = new::<f64>();
+    for x in &s {
+        assert!(!f.update(x.gyr, x.acc, x.mag, dt).unwrap().rest);
+    }
+    assert!(f.bias()[2].abs() < 1e-4);
+}
+
+/// Bias in motion, without any rest: a coning motion (all sensor axes sweep through the
+/// horizontal) with an unknown 0.4 °/s bias, 6D mode; the gravity-observed bias is learnt
+/// through the low-passed rotation matrix: after 400 s the error is below 25 % of the initial
+/// (time constant 60 s, but only two of three axes are observed at a time).
+#[test]
+fn bias_tracked_in_motion() {
+    let dt = 0.01;
+    let b = [
+        0.3f64.to_radians(),
+        -0.2f64.to_radians(),
+        0.15f64.to_radians(),
+    ];
+    let w = |t: f64| [0.6 * (0.5 * t).cos(), 0.6 * (0.5 * t).sin(), 0.4];
+    let s = simulate(
+        euler(0.0, 0.0, 0.0),
+        40000,
+        dt,
+        w,
+        zero3,
+        |_| field(45.0, 65.0, 0.0),
+        b,
+    );
+    let mut f = new::<f32>();
+    run(&mut f, &s, dt, false);
+    let be = f.bias();
+    let err: f64 = (0..3)
+        .map(|k| (be[k] as f64 - b[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let b0: f64 = b.iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert!(
+        err < 0.25 * b0,
+        "bias error {} of {} °/s",
+        err.to_degrees(),
+        b0.to_degrees()
+    );
+    // and switched off it learns nothing
+    let cfg = AhrsConfig {
+        tau_bias_motion: f64::INFINITY,
+        ..AhrsConfig::default()
+    };
+    let mut g = Ahrs::<f32>::new(&cfg).unwrap();
+    run(&mut g, &s, dt, false);
+    assert!(g.bias().iter().all(|x| *x == 0.0));
+}
+
+/// Magnetic disturbance: after 30 s in the undisturbed field (reference established), a local
+/// field (norm +45 %, or the same norm with the dip changed by 25°) is added for 20 s while the
+/// sensor turns about the vertical at 20 °/s. The disturbance is detected and flagged, the
+/// heading is held by the gyroscope (error < 0.1°); with detection disabled the heading error
+/// exceeds 3°.
+#[test]
+fn magnetic_disturbance_rejected() {
+    let dt = 0.01;
+    let earth = field(48.0, 60.0, 0.0);
+    let norm_dist = move |t: f64| {
+        if (30.0..50.0).contains(&t) {
+            [earth[0] + 12.0, earth[1] + 15.0, earth[2] + 10.0]
+        } else {
+            earth
+        }
+    };
+    let dip_dist = move |t: f64| {
+        if (30.0..50.0).contains(&t) {
+            field(48.0, 35.0, 20.0)
+        } else {
+            earth
+        }
+    };
+    for m in [&norm_dist as &dyn Fn(f64) -> [f64; 3], &dip_dist] {
+        let w = |t: f64| {
+            if t > 25.0 {
+                [0.0, 0.0, 20f64.to_radians()]
+            } else {
+                [0.0; 3]
+            }
+        };
+        let s = simulate(euler(0.1, -0.2, 0.0), 5000, dt, w, zero3, m, [0.0; 3]);
+        let mut f = new::<f32>();
+        let dtt = dt as f32;
+        let mut flagged = 0;
+        let mut worst: f64 = 0.0;
+        for (i, x) in s.iter().enumerate() {
+            let st = f
+                .update(conv(x.gyr), conv(x.acc), conv(x.mag), dtt)
+                .unwrap();
+            let t = i as f64 * dt;
+            if (30.0..50.0).contains(&t) {
+                flagged += st.mag_disturbed as usize;
+                worst = worst.max(broad_error(q_of(&f, false), x.q).heading.to_degrees());
+            }
+        }
+        assert!(flagged >= 1999, "flagged {flagged}");
+        assert!(worst < 0.1, "heading error during disturbance {worst}");
+        let cfg = AhrsConfig {
+            mag_norm_th: 10.0,
+            mag_dip_th: 1.5,
+            ..AhrsConfig::default()
+        };
+        let mut g = Ahrs::<f32>::new(&cfg).unwrap();
+        let e = run(&mut g, &s, dt, true);
+        let worst_off = e[3000..5000].iter().map(|x| x.1).fold(0.0, f64::max);
+        assert!(worst_off > 3.0, "without rejection {worst_off}");
+    }
+}
+
+/// The magnetic reference is estimated from the data (no place's field is built in): for fields
+/// from the equator to the southern hemisphere, after 10 s at rest the reference norm is within
+/// 0.1 % and the dip within 0.05°, and heading zero is magnetic north (error < 0.01°).
+#[test]
+fn magnetic_reference_estimated_anywhere() {
+    let dt = 0.01;
+    for (norm, dip) in [
+        (25.0, 0.0),
+        (48.0, 60.0),
+        (44.0, 69.0),
+        (60.0, -45.0),
+        (0.5, 75.0),
+    ] {
+        let q0 = euler(0.2, 0.3, 2.0);
+        let s = simulate(
+            q0,
+            1000,
+            dt,
+            zero3,
+            zero3,
+            move |_| field(norm, dip, 0.0),
+            [0.0; 3],
+        );
+        let mut f = new::<f64>();
+        let e = run(&mut f, &s, dt, true);
+        let (n, d) = f.mag_reference().expect("no reference");
+        assert!((n / norm - 1.0).abs() < 1e-3, "norm {n} vs {norm}");
+        assert!(
+            (d.to_degrees() - dip).abs() < 0.05,
+            "dip {} vs {dip}",
+            d.to_degrees()
+        );
+        assert!(e[999].1 < 0.01, "heading {}", e[999].1);
+    }
+}
+
+/// A known field with declination: heading zero becomes the field's reference direction (true
+/// north when the field is given with its declination); the default is magnetic north, 12° off.
+#[test]
+fn known_field_sets_heading_reference() {
+    let dt = 0.01;
+    let f_ned = field(50.0, 62.0, 12.0);
+    let q0 = euler(0.0, 0.0, 0.7);
+    let s = simulate(q0, 500, dt, zero3, zero3, move |_| f_ned, [0.0; 3]);
+    let cfg = AhrsConfig {
+        mag_field: Some(f_ned),
+        ..AhrsConfig::default()
+    };
+    let mut f = Ahrs::<f64>::new(&cfg).unwrap();
+    assert!(f.mag_reference().is_some());
+    let e = run(&mut f, &s, dt, true);
+    assert!(e[499].1 < 1e-6, "known field heading error {}", e[499].1);
+    let mut g = new::<f64>();
+    let e = run(&mut g, &s, dt, true);
+    assert!(
+        (e[499].1 - 12.0).abs() < 1e-6,
+        "default (magnetic north) {}",
+        e[499].1
+    );
+}
+
+/// `Δt` on every call: with random steps (1-20 ms) and a constant yaw rate, the 6D heading is
+/// `ω Σ Δt` (exact integration; the series/closed-form switch at |ω Δt/2| = 0.1 included: one
+/// step of 1 s at 1 rad/s).
+#[test]
+fn variable_dt_integrates_exactly() {
+    let w = 0.7;
+    let mut f = new::<f64>();
+    let acc = [0.0, 0.0, -G];
+    let mut t = 0.0;
+    for i in 0..2000u64 {
+        let dt = 0.001 + 0.019 * (((i * 2654435761) % 1000) as f64 / 1000.0);
+        f.update_6d([0.0, 0.0, w], acc, dt).unwrap();
+        t += dt;
+    }
+    f.update_6d([0.0, 0.0, 1.0], acc, 1.0).unwrap();
+    let expect = axis_angle([0.0, 0.0, 1.0], w * t + 1.0);
+    let e = broad_error(q_of(&f, false), expect);
+    assert!(e.total < 1e-9, "{}", e.total);
+}
+
+/// Invalid input gives a typed error and leaves the state untouched (the next valid update
+/// gives the same bits as a filter that never saw the bad input).
+fn invalid_input<T: Real>(huge: T) {
+    let mut f = new::<T>();
+    let mut twin = new::<T>();
+    let g = conv::<T>([0.01, -0.02, 0.03]);
+    let a = conv::<T>([0.1, 0.2, -9.8]);
+    let m = conv::<T>([20.0, 1.0, 40.0]);
+    let dt = T::from_f64(0.01);
+    for _ in 0..50 {
+        f.update(g, a, m, dt).unwrap();
+        twin.update(g, a, m, dt).unwrap();
+    }
+    let nan = T::from_f64(f64::NAN); // NaN for floats; 0 for fixed point (from_f64's fallback)
+    let zero = [T::zero(); 3];
+    let cases: Vec<(Result<_, Error>, Error)> = vec![
+        (f.update(g, a, m, T::zero()), Error::InvalidTimeStep),
+        (f.update(g, a, m, -dt), Error::InvalidTimeStep),
+        (f.update(g, a, zero, dt), Error::ZeroVector),
+        (f.update(g, zero, m, dt), Error::ZeroVector),
+        (f.update_6d(g, zero, dt), Error::ZeroVector),
+        (f.update([huge, g[1], g[2]], a, m, dt), Error::NonFinite),
+        (f.update(g, [a[0], huge, a[2]], m, dt), Error::NonFinite),
+        (f.update(g, a, [m[0], m[1], huge], dt), Error::NonFinite),
+        (f.update(g, a, m, huge), Error::InvalidTimeStep),
+    ];
+    for (i, (r, e)) in cases.into_iter().enumerate() {
+        assert_eq!(r, Err(e), "{} case {i}", T::NAME);
+    }
+    if nan.is_valid() {
+        // fixed point has no NaN
+    } else {
+        assert_eq!(f.update([nan, g[1], g[2]], a, m, dt), Err(Error::NonFinite));
+    }
+    f.update(g, a, m, dt).unwrap();
+    twin.update(g, a, m, dt).unwrap();
+    assert_eq!(format!("{f:?}"), format!("{twin:?}"));
+}
+#[test]
+fn invalid_input_rejected_state_untouched() {
+    invalid_input::<f64>(f64::INFINITY);
+    invalid_input::<f32>(f32::INFINITY);
+    invalid_input::<I8F24>(I8F24::from_f64(1e9)); // saturated
+}
+
+#[test]
+fn invalid_config_rejected() {
+    for cfg in [
+        AhrsConfig {
+            tau_acc: 0.0,
+            ..AhrsConfig::default()
+        },
+        AhrsConfig {
+            gravity: -1.0,
+            ..AhrsConfig::default()
+        },
+        AhrsConfig {
+            tau_mag: f64::NAN,
+            ..AhrsConfig::default()
+        },
+        AhrsConfig {
+            mag_field: Some([0.0, 0.0, 40.0]),
+            ..AhrsConfig::default()
+        },
+    ] {
+        assert_eq!(Ahrs::<f32>::new(&cfg).err(), Some(Error::InvalidConfig));
+    }
+    // 1/τ for a 1 ms time constant is 1000: not representable in I8F24
+    let cfg = AhrsConfig {
+        tau_mag: 1e-3,
+        ..AhrsConfig::default()
+    };
+    assert_eq!(Ahrs::<I8F24>::new(&cfg).err(), Some(Error::InvalidConfig));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Arbitrary streams (rates to ±30 rad/s, accelerations and fields to ±100 in their units,
+    /// steps 0.1 ms-0.1 s): every accepted update leaves a unit quaternion (|q|² within 1e-3 for
+    /// I8F24, 1e-5 for f32) and a valid state; every rejected one leaves it unchanged.
+    #[test]
+    fn state_never_invalid(
+        stream in prop::collection::vec((prop::array::uniform3(-30.0f64..30.0),
+            prop::array::uniform3(-100.0f64..100.0), prop::array::uniform3(-100.0f64..100.0),
+            1e-4f64..0.1, any::<bool>()), 1..200)
+    ) {
+        fn go<T: Real>(stream: &[([f64; 3], [f64; 3], [f64; 3], f64, bool)], tol: f64) -> Result<(), TestCaseError> {
+            let mut f = new::<T>();
+            for (g, a, m, dt, nine) in stream {
+                let before = format!("{f:?}");
+                let r = if *nine {
+                    f.update(conv(*g), conv(*a), conv(*m), T::from_f64(*dt))
+                } else {
+                    f.update_6d(conv(*g), conv(*a), T::from_f64(*dt))
+                };
+                match r {
+                    Ok(_) => {
+                        let q = f.quaternion();
+                        let n2 = [q.w, q.x, q.y, q.z].iter().map(|c| c.to_f64().powi(2)).sum::<f64>();
+                        prop_assert!((n2 - 1.0).abs() < tol, "{} |q|² = {n2}", T::NAME);
+                        prop_assert!(f.bias().iter().all(|b| b.is_valid()));
+                    }
+                    Err(_) => prop_assert_eq!(before, format!("{f:?}")),
+                }
+            }
+            Ok(())
+        }
+        go::<f64>(&stream, 1e-9)?;
+        go::<f32>(&stream, 1e-5)?;
+        go::<I8F24>(&stream, 1e-3)?;
+    }
+}
