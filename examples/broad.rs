@@ -217,6 +217,10 @@ fn main() {
         "i8f24" => run::<I8F24>(&rec, nine),
         _ => run::<f32>(&rec, nine),
     };
+    let reps: usize = std::env::var("REPEAT").ok().map(|v| v.parse().unwrap()).unwrap_or(0);
+    for _ in 0..reps {
+        std::hint::black_box(go(std::env::var("REPEAT6").is_err()));
+    }
     let (q9, ns9, e9) = go(true);
     let (q6, ns6, e6) = go(false);
     let has_gt = rec.q.iter().any(|q| !q[0].is_nan()) && rec.movement.iter().any(|&m| m);

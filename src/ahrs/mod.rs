@@ -220,8 +220,8 @@ struct State<T> {
     acc_lp: V<T>,
     acc_lpv: V<T>,
     /// low-passed rotation matrix S → E (row-major), same filter as `acc_lp`
-    r_lp: [T; 9],
-    r_lpv: [T; 9],
+    r_lp: [T; 6],
+    r_lpv: [T; 6],
     q_acc: Q<T>,
     /// `[cos(δ/2), sin(δ/2)]` of the heading rotation about NED z.
     head: [T; 2],
@@ -332,8 +332,8 @@ impl<T: Real> State<T> {
             q_gyr: [one, z, z, z],
             acc_lp: [z; 3],
             acc_lpv: [z; 3],
-            r_lp: [z; 9],
-            r_lpv: [z; 9],
+            r_lp: [z; 6],
+            r_lpv: [z; 6],
             q_acc: [one, z, z, z],
             head: [one, z],
             bias: [z; 3],
@@ -352,25 +352,20 @@ impl<T: Real> State<T> {
         }
     }
 
+    /// Validity of the values an update computes from its inputs without a bound. Not checked,
+    /// because bounded by construction: `r_lp`/`r_lpv` (a stable low-pass of rotation-matrix
+    /// elements in [−1, 1]), the magnetic reference and candidate (low-passes of a validated
+    /// norm and of unit-vector components), the timers (clamped) and the init gains (≤ 1).
+    #[inline(always)]
     fn is_valid(&self) -> bool {
-        valid(&self.q_gyr)
-            && valid(&self.acc_lp)
-            && valid(&self.acc_lpv)
-            && valid(&self.r_lp)
-            && valid(&self.r_lpv)
-            && valid(&self.q_acc)
-            && valid(&self.head)
-            && valid(&self.bias)
-            && valid(&self.gyr_lp)
-            && valid(&self.acc_lp_s)
-            && valid(&self.mag_ref)
-            && valid(&self.cand)
-            && self.rest_t.is_valid()
-            && self.cand_t.is_valid()
-            && self.undist_t.is_valid()
-            && self.reject_t.is_valid()
-            && self.k_acc_init.is_valid()
-            && self.k_mag_init.is_valid()
+        let ok = |a: bool, v: &[T]| v.iter().fold(a, |a, x| a & x.is_valid());
+        let a = ok(true, &self.q_gyr);
+        let a = ok(a, &self.q_acc);
+        let a = ok(a, &self.head);
+        let a = ok(a, &self.bias);
+        let a = ok(a, &self.acc_lp);
+        let a = ok(a, &self.acc_lpv);
+        ok(a, &self.gyr_lp) & ok(true, &self.acc_lp_s)
     }
 }
 
@@ -542,7 +537,7 @@ impl<T: Real> Ahrs<T> {
             let k = s.k_acc_init.max(dt * c.inv_tau_acc);
             s.k_acc_init = next_init_gain(s.k_acc_init, dt, c.tau_acc);
             lp3(&mut s.acc_lp, &a_i, k);
-            for i in 0..9 {
+            for i in 0..6 {
                 s.r_lp[i] += k * (r6[i] - s.r_lp[i]);
             }
         } else {
@@ -553,7 +548,7 @@ impl<T: Real> Ahrs<T> {
                 s.acc_lp[i] += dt * s.acc_lpv[i];
             }
             if c.bias_motion_on {
-                for i in 0..9 {
+                for i in 0..6 {
                     s.r_lpv[i] += kw * (r6[i] - s.r_lp[i]) - kd * s.r_lpv[i];
                     s.r_lp[i] += dt * s.r_lpv[i];
                 }
@@ -672,7 +667,17 @@ impl<T: Real> Ahrs<T> {
                 let x9 = cd * m_e[0] - sd * m_e[1];
                 let y9 = sd * m_e[0] + cd * m_e[1];
                 let [tx, ty] = c.target;
-                let e = (x9 * ty - y9 * tx).atan2(x9 * tx + y9 * ty);
+                let cross = x9 * ty - y9 * tx;
+                let dot = x9 * tx + y9 * ty;
+                // e = atan2(cross, dot); |(x9, y9)| = hh. Within 30° of the target (the steady
+                // state) and at a small gain, e = asin(cross/hh) ≈ σ(1 + σ²/6) (error < 0.3 % of
+                // e at 30°, i.e. a gain change, no bias); otherwise exact.
+                let e = if k < T::from_f64(0.01) && dot > zero && cross.abs() < T::HALF * hh {
+                    let sg = cross / hh;
+                    sg * (one + sg * sg * T::from_f64(1.0 / 6.0))
+                } else {
+                    cross.atan2(dot)
+                };
                 let (sp, cp) = sin_cos_small(k * e * T::HALF);
                 let mut hq = [ch * cp - sh * sp, sh * cp + ch * sp];
                 let f = one + T::HALF - T::HALF * (hq[0] * hq[0] + hq[1] * hq[1]);
@@ -757,9 +762,10 @@ impl<T: Real> Ahrs<T> {
     }
 }
 
-/// Row-major rotation matrix of `v_e = q v_s q*` (row `i` = E axis `i` in S coordinates).
+/// Rows 0 and 1 (the horizontal E axes in S coordinates) of the rotation matrix of
+/// `v_e = q v_s q*`, row-major.
 #[inline(always)]
-fn rot_matrix<T: Real>(q: &Q<T>) -> [T; 9] {
+fn rot_matrix<T: Real>(q: &Q<T>) -> [T; 6] {
     let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
     let two = T::TWO;
     let one = T::one();
@@ -770,9 +776,6 @@ fn rot_matrix<T: Real>(q: &Q<T>) -> [T; 9] {
         two * (x * y + w * z),
         one - two * (x * x + z * z),
         two * (y * z - w * x),
-        two * (x * z - w * y),
-        two * (y * z + w * x),
-        one - two * (x * x + y * y),
     ]
 }
 

@@ -1,0 +1,50 @@
+//! Shared by the benches: a slice of BROAD trial 02 (`tests/data/broad`), from the start of the
+//! movement phase, and a warmed-up filter (it has run over the initial rest and settled).
+
+use attitude::ahrs::{Ahrs, AhrsConfig};
+use attitude::Real;
+use std::io::{BufRead, BufReader};
+
+/// First sample of the movement phase of trial 02.
+pub const MOVEMENT_START: usize = 11449;
+
+/// `[gyr, acc, mag]` rows `0..n` of trial 02 as f64.
+pub fn rows(n: usize) -> Vec<[f64; 9]> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/broad/02_undisturbed_slow_rotation_B.csv.gz");
+    let f = std::fs::File::open(path).expect("tests/data/broad missing");
+    BufReader::new(flate2::read::GzDecoder::new(f))
+        .lines()
+        .skip(1)
+        .take(n)
+        .map(|l| {
+            let v: Vec<f64> = l.unwrap().split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect();
+            let mut r = [0.0; 9];
+            r.copy_from_slice(&v[1..10]);
+            r
+        })
+        .collect()
+}
+
+/// One input sample in `T`.
+pub type Sample<T> = ([T; 3], [T; 3], [T; 3]);
+
+/// Converts rows to `T`.
+pub fn convert<T: Real>(rows: &[[f64; 9]]) -> Vec<Sample<T>> {
+    let c = |v: &[f64]| [T::from_f64(v[0]), T::from_f64(v[1]), T::from_f64(v[2])];
+    rows.iter().map(|r| (c(&r[0..3]), c(&r[3..6]), c(&r[6..9]))).collect()
+}
+
+/// A filter that has run over `warm` (9D or 6D), and the `count` samples that follow.
+pub fn setup<T: Real>(nine: bool, count: usize) -> (Ahrs<T>, Vec<Sample<T>>, T) {
+    let all = convert::<T>(&rows(MOVEMENT_START + count));
+    let dt = T::from_f64(0.0035);
+    let mut f = Ahrs::<T>::new(&AhrsConfig::default()).unwrap();
+    for s in &all[..MOVEMENT_START] {
+        if nine {
+            f.update(s.0, s.1, s.2, dt).unwrap();
+        } else {
+            f.update_6d(s.0, s.1, dt).unwrap();
+        }
+    }
+    (f, all[MOVEMENT_START..].to_vec(), dt)
+}
