@@ -10,14 +10,21 @@ pub const MOVEMENT_START: usize = 11449;
 
 /// `[gyr, acc, mag]` rows `0..n` of trial 02 as f64.
 pub fn rows(n: usize) -> Vec<[f64; 9]> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/broad/02_undisturbed_slow_rotation_B.csv.gz");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/broad/02_undisturbed_slow_rotation_B.csv.gz"
+    );
     let f = std::fs::File::open(path).expect("tests/data/broad missing");
     BufReader::new(flate2::read::GzDecoder::new(f))
         .lines()
         .skip(1)
         .take(n)
         .map(|l| {
-            let v: Vec<f64> = l.unwrap().split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect();
+            let v: Vec<f64> = l
+                .unwrap()
+                .split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect();
             let mut r = [0.0; 9];
             r.copy_from_slice(&v[1..10]);
             r
@@ -31,7 +38,9 @@ pub type Sample<T> = ([T; 3], [T; 3], [T; 3]);
 /// Converts rows to `T`.
 pub fn convert<T: Real>(rows: &[[f64; 9]]) -> Vec<Sample<T>> {
     let c = |v: &[f64]| [T::from_f64(v[0]), T::from_f64(v[1]), T::from_f64(v[2])];
-    rows.iter().map(|r| (c(&r[0..3]), c(&r[3..6]), c(&r[6..9]))).collect()
+    rows.iter()
+        .map(|r| (c(&r[0..3]), c(&r[3..6]), c(&r[6..9])))
+        .collect()
 }
 
 /// A filter that has run over `warm` (9D or 6D), and the `count` samples that follow.

@@ -24,7 +24,12 @@ fn run<T: Real>(nine: bool, (mut f, data, dt): Setup<T>) -> T {
     let mut acc = T::zero();
     for s in &data {
         let r = if nine {
-            f.update(black_box(s.0), black_box(s.1), black_box(s.2), black_box(dt))
+            f.update(
+                black_box(s.0),
+                black_box(s.1),
+                black_box(s.2),
+                black_box(dt),
+            )
         } else {
             f.update_6d(black_box(s.0), black_box(s.1), black_box(dt))
         };

@@ -22,7 +22,12 @@ fn bench_type<T: Real>(c: &mut Criterion) {
                 let s = &data[i % N];
                 i += 1;
                 let r = if nine {
-                    f.update(black_box(s.0), black_box(s.1), black_box(s.2), black_box(dt))
+                    f.update(
+                        black_box(s.0),
+                        black_box(s.1),
+                        black_box(s.2),
+                        black_box(dt),
+                    )
                 } else {
                     f.update_6d(black_box(s.0), black_box(s.1), black_box(dt))
                 };

@@ -10,7 +10,7 @@
 //! `q_ES`) of the 9D run (6D with `--6d`).
 
 use attitude::ahrs::broad_metric::{
-    remove_heading, signed_heading_error, BroadAccumulator, HeadingOffset, Rmse,
+    remove_heading, signed_heading_error, BroadAccumulator, HeadingOffset,
 };
 use attitude::ahrs::{enu_from_ned, Ahrs, AhrsConfig};
 use attitude::scalar::I8F24;
@@ -87,29 +87,9 @@ fn run<T: Real>(rec: &Rec, nine_d: bool) -> (Vec<[f64; 4]>, f64, usize) {
         };
         dts.push(T::from_f64(dt));
     }
-    let mut cfg = AhrsConfig::default();
-    let ev = |n: &str| std::env::var(n).ok().map(|v| v.parse::<f64>().unwrap());
-    if let Some(v) = ev("TAU_ACC") {
-        cfg.tau_acc = v;
-    }
-    if let Some(v) = ev("TAU_MAG") {
-        cfg.tau_mag = v;
-    }
-    if let Some(v) = ev("TAU_BM") {
-        cfg.tau_bias_motion = v;
-    }
-    if let Some(v) = ev("TAU_BR") {
-        cfg.tau_bias_rest = v;
-    }
-    if let Some(v) = ev("MAG_NORM_TH") {
-        cfg.mag_norm_th = v;
-    }
-    if let Some(v) = ev("MAG_DIP_TH") {
-        cfg.mag_dip_th = v.to_radians();
-    }
+    let cfg = AhrsConfig::default();
     let mut f = Ahrs::<T>::new(&cfg).expect("config");
     let mut nrest = 0usize;
-    let mut naccrej = 0usize;
     let mut nmagdist = 0usize;
     let mut out = vec![attitude::so3::Quaternion::<T>::identity(); n];
     let mut errors = 0;
@@ -130,9 +110,10 @@ fn run<T: Real>(rec: &Rec, nine_d: bool) -> (Vec<[f64; 4]>, f64, usize) {
         out[i] = f.quaternion();
     }
     let ns = t0.elapsed().as_nanos() as f64 / n as f64;
-    if std::env::var("VERBOSE").is_ok() {
+    if verbose() {
         eprintln!(
-            "9d={nine_d} rest {nrest} accrej {naccrej} magdist {nmagdist} bias {:?} magref {:?}",
+            "{} rest samples {nrest}, mag-disturbed samples {nmagdist}, final bias [deg/s] {:?}, mag reference (norm, dip deg) {:?}",
+            if nine_d { "9D" } else { "6D" },
             f.bias().map(|b| b.to_f64().to_degrees()),
             f.mag_reference()
                 .map(|(a, b)| (a.to_f64(), b.to_f64().to_degrees()))
@@ -158,27 +139,30 @@ struct Metrics {
 fn metrics(rec: &Rec, est: &[[f64; 4]]) -> Metrics {
     let mut acc = BroadAccumulator::default();
     let mut off = HeadingOffset::default();
-    for i in 0..est.len() {
+    for (i, e) in est.iter().enumerate() {
         if rec.movement[i] {
-            acc.push(est[i], rec.q[i]);
-            off.push(signed_heading_error(est[i], rec.q[i]));
+            acc.push(*e, rec.q[i]);
+            off.push(signed_heading_error(*e, rec.q[i]));
         }
     }
     let d0 = off.mean();
     let mut star = BroadAccumulator::default();
-    for i in 0..est.len() {
+    for (i, e) in est.iter().enumerate() {
         if rec.movement[i] {
-            star.push(remove_heading(est[i], d0), rec.q[i]);
+            star.push(remove_heading(*e, d0), rec.q[i]);
         }
     }
     let r = acc.rmse_deg();
-    let _ = Rmse::default();
     Metrics {
         total: r.total,
         heading: r.heading,
         inclination: r.inclination,
         total_star: star.rmse_deg().total,
     }
+}
+
+fn verbose() -> bool {
+    std::env::args().any(|a| a == "--verbose")
 }
 
 fn main() {
@@ -204,6 +188,7 @@ fn main() {
                 out_path = Some(args[i].clone());
             }
             "--6d" => six = true,
+            "--verbose" => {}
             a => file = Some(a.to_string()),
         }
         i += 1;
@@ -217,7 +202,10 @@ fn main() {
         "i8f24" => run::<I8F24>(&rec, nine),
         _ => run::<f32>(&rec, nine),
     };
-    let reps: usize = std::env::var("REPEAT").ok().map(|v| v.parse().unwrap()).unwrap_or(0);
+    let reps: usize = std::env::var("REPEAT")
+        .ok()
+        .map(|v| v.parse().unwrap())
+        .unwrap_or(0);
     for _ in 0..reps {
         std::hint::black_box(go(std::env::var("REPEAT6").is_err()));
     }

@@ -275,7 +275,7 @@ fn bias_at_rest<T: Real>() {
     );
     // deterministic noise, 0.05 °/s and 0.02 m/s² amplitude
     for (i, x) in s.iter_mut().enumerate() {
-        let n = |k: usize| (((i * 7919 + k * 104729) % 1000) as f64 / 500.0 - 1.0);
+        let n = |k: usize| ((i * 7919 + k * 104729) % 1000) as f64 / 500.0 - 1.0;
         for k in 0..3 {
             x.gyr[k] += 0.05f64.to_radians() * n(k);
             x.acc[k] += 0.02 * n(k + 3);
@@ -601,7 +601,8 @@ proptest! {
             prop::array::uniform3(-100.0f64..100.0), prop::array::uniform3(-100.0f64..100.0),
             1e-4f64..0.1, any::<bool>()), 1..200)
     ) {
-        fn go<T: Real>(stream: &[([f64; 3], [f64; 3], [f64; 3], f64, bool)], tol: f64) -> Result<(), TestCaseError> {
+        type Stream = [([f64; 3], [f64; 3], [f64; 3], f64, bool)];
+        fn go<T: Real>(stream: &Stream, tol: f64) -> Result<(), TestCaseError> {
             let mut f = new::<T>();
             for (g, a, m, dt, nine) in stream {
                 let before = format!("{f:?}");

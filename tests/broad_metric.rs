@@ -38,7 +38,7 @@ proptest! {
     fn heading_then_tilt_split_is_exact(
         delta in -3.1f64..3.1,
         theta in 0.0f64..3.1,
-        phi in 0.0f64..6.28,
+        phi in 0.0f64..std::f64::consts::TAU,
         r in prop::array::uniform4(-1.0f64..1.0),
     ) {
         prop_assume!(r.iter().map(|x| x * x).sum::<f64>() > 1e-3);

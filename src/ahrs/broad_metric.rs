@@ -52,14 +52,8 @@ pub fn error_quaternion(q_est: [f64; 4], q_ref: [f64; 4]) -> [f64; 4] {
 }
 
 fn clip01(x: f64) -> f64 {
-    // numpy's clip propagates NaN; so does this
-    if x < 0.0 {
-        0.0
-    } else if x > 1.0 {
-        1.0
-    } else {
-        x
-    }
+    // like numpy's clip, NaN stays NaN
+    x.clamp(0.0, 1.0)
 }
 
 /// The three BROAD errors of one sample [rad].

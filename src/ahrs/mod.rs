@@ -81,7 +81,7 @@ mod quat;
 
 use crate::so3::{Matrix3, Quaternion};
 use crate::{Error, Real};
-use quat::{qmul, qrot, qrot_inv, renorm_newton, valid, Q, V};
+use quat::{qmul, qrot, renorm_newton, valid, Q, V};
 
 /// Parameters of [`Ahrs`]. One default set, physically motivated, for every recording.
 ///
@@ -464,6 +464,8 @@ impl<T: Real> Ahrs<T> {
         self.step(&gyr, &acc, None, dt)
     }
 
+    // parallel arrays are indexed together: a range loop is the clearest form
+    #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     fn step(&mut self, gyr: &V<T>, acc: &V<T>, mag: Option<&V<T>>, dt: T) -> Result<Status, Error> {
         if !dt.is_valid() || !(dt > T::zero()) {

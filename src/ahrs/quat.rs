@@ -31,12 +31,6 @@ pub(crate) fn qrot<T: Real>(q: &Q<T>, v: &V<T>) -> V<T> {
     ]
 }
 
-/// `q* ⊗ [0, v] ⊗ q` (the inverse rotation) for a unit `q`.
-#[inline(always)]
-pub(crate) fn qrot_inv<T: Real>(q: &Q<T>, v: &V<T>) -> V<T> {
-    qrot(&[q[0], -q[1], -q[2], -q[3]], v)
-}
-
 /// Squared norm of a 4-vector.
 #[inline(always)]
 pub(crate) fn norm2_4<T: Real>(q: &Q<T>) -> T {
