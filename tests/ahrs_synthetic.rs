@@ -628,3 +628,44 @@ proptest! {
         go::<I8F24>(&stream, 1e-3)?;
     }
 }
+
+/// The reference is tracked: a different homogeneous field (the sensor carried to another
+/// place: 30 µT, dip 40°, instead of 48 µT, 60°) is first rejected as a disturbance, and becomes
+/// the new reference once it has stayed consistent for `mag_new_time` (20 s) while the sensor
+/// rotates (here 30 °/s about the vertical). Without rotation it is not accepted in that time.
+#[test]
+fn new_field_replaces_reference_under_rotation() {
+    let dt = 0.01;
+    let m = |t: f64| if t < 10.0 { field(48.0, 60.0, 0.0) } else { field(30.0, 40.0, 0.0) };
+    for rotating in [true, false] {
+        let w = move |t: f64| {
+            if rotating && t > 10.0 {
+                [0.0, 0.0, 30f64.to_radians()]
+            } else {
+                [0.0; 3]
+            }
+        };
+        let s = simulate(euler(0.1, 0.1, 0.0), 4000, dt, w, zero3, m, [0.0; 3]);
+        let mut f = new::<f64>();
+        let mut accepted_at = None;
+        for (i, x) in s.iter().enumerate() {
+            let st = f.update(x.gyr, x.acc, x.mag, dt).unwrap();
+            let t = i as f64 * dt;
+            if t > 10.5 && accepted_at.is_none() {
+                if st.mag_disturbed {
+                    continue;
+                }
+                accepted_at = Some(t);
+            }
+        }
+        let (n, d) = f.mag_reference().unwrap();
+        if rotating {
+            let ta = accepted_at.expect("never accepted");
+            assert!((29.0..32.0).contains(&ta), "accepted at {ta}");
+            assert!((n - 30.0).abs() < 0.1 && (d.to_degrees() - 40.0).abs() < 0.1, "{n} {d}");
+        } else {
+            assert!(accepted_at.is_none(), "accepted without rotation at {accepted_at:?}");
+            assert!((n - 48.0).abs() < 0.1, "{n}");
+        }
+    }
+}

@@ -56,7 +56,7 @@ fn clip01(x: f64) -> f64 {
     x.clamp(0.0, 1.0)
 }
 
-/// The three BROAD errors of one sample [rad].
+/// The three BROAD errors of one sample (rad).
 pub fn broad_error(q_est: [f64; 4], q_ref: [f64; 4]) -> BroadError {
     let [w, _, _, z] = error_quaternion(q_est, q_ref);
     BroadError {
@@ -66,7 +66,7 @@ pub fn broad_error(q_est: [f64; 4], q_ref: [f64; 4]) -> BroadError {
     }
 }
 
-/// Signed heading error `2 atan2(z, w)` of `q_err` [rad] (the input of the circular mean that
+/// Signed heading error `2 atan2(z, w)` of `q_err` (rad) (the input of the circular mean that
 /// the "6D total*" figure removes).
 pub fn signed_heading_error(q_est: [f64; 4], q_ref: [f64; 4]) -> f64 {
     let [w, _, _, z] = error_quaternion(q_est, q_ref);
@@ -92,14 +92,14 @@ pub struct HeadingOffset {
 }
 
 impl HeadingOffset {
-    /// Adds an angle [rad]; NaN is skipped.
+    /// Adds an angle (rad); NaN is skipped.
     pub fn push(&mut self, a: f64) {
         if !a.is_nan() {
             self.s += libm::sin(a);
             self.c += libm::cos(a);
         }
     }
-    /// `atan2(Σ sin, Σ cos)` [rad] (0 if nothing was added).
+    /// `atan2(Σ sin, Σ cos)` (rad) (0 if nothing was added).
     pub fn mean(&self) -> f64 {
         libm::atan2(self.s, self.c)
     }
@@ -137,22 +137,22 @@ impl Rmse {
 /// Per-trial RMSE of the three BROAD errors.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BroadAccumulator {
-    /// Total error RMSE accumulator [rad].
+    /// Total error RMSE accumulator (rad).
     pub total: Rmse,
-    /// Heading error RMSE accumulator [rad].
+    /// Heading error RMSE accumulator (rad).
     pub heading: Rmse,
-    /// Inclination error RMSE accumulator [rad].
+    /// Inclination error RMSE accumulator (rad).
     pub inclination: Rmse,
 }
 
 /// RMSEs in degrees.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BroadRmse {
-    /// Total RMSE [deg].
+    /// Total RMSE (deg).
     pub total: f64,
-    /// Heading RMSE [deg].
+    /// Heading RMSE (deg).
     pub heading: f64,
-    /// Inclination RMSE [deg].
+    /// Inclination RMSE (deg).
     pub inclination: f64,
 }
 

@@ -446,9 +446,9 @@ impl<T: Real> Ahrs<T> {
         self.s = State::new(&self.c);
     }
 
-    /// One 9D update: gyroscope `gyr` [rad/s], accelerometer `acc` (unit of
+    /// One 9D update: gyroscope `gyr` (rad/s), accelerometer `acc` (unit of
     /// [`AhrsConfig::gravity`]) and magnetometer `mag` (any unit), all in the sensor frame,
-    /// over the step `dt` [s] since the previous sample.
+    /// over the step `dt` (s) since the previous sample.
     ///
     /// Errors (state untouched): [`Error::InvalidTimeStep`], [`Error::NonFinite`] for a NaN,
     /// infinite or saturated input, [`Error::ZeroVector`] for a zero accelerometer or
@@ -728,7 +728,7 @@ impl<T: Real> Ahrs<T> {
         self.quaternion().to_dcm()
     }
 
-    /// Gyroscope bias estimate [rad/s], sensor frame (subtracted from the reading).
+    /// Gyroscope bias estimate (rad/s), sensor frame (subtracted from the reading).
     pub fn bias(&self) -> [T; 3] {
         self.s.bias
     }
@@ -748,7 +748,7 @@ impl<T: Real> Ahrs<T> {
         }
     }
 
-    /// Heading offset `δ` [rad] applied on top of the 6D orientation (rotation about NED z).
+    /// Heading offset `δ` (rad) applied on top of the 6D orientation (rotation about NED z).
     pub fn heading_offset(&self) -> T {
         T::TWO * self.s.head[1].atan2(self.s.head[0])
     }
