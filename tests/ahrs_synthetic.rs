@@ -636,7 +636,13 @@ proptest! {
 #[test]
 fn new_field_replaces_reference_under_rotation() {
     let dt = 0.01;
-    let m = |t: f64| if t < 10.0 { field(48.0, 60.0, 0.0) } else { field(30.0, 40.0, 0.0) };
+    let m = |t: f64| {
+        if t < 10.0 {
+            field(48.0, 60.0, 0.0)
+        } else {
+            field(30.0, 40.0, 0.0)
+        }
+    };
     for rotating in [true, false] {
         let w = move |t: f64| {
             if rotating && t > 10.0 {
@@ -662,9 +668,15 @@ fn new_field_replaces_reference_under_rotation() {
         if rotating {
             let ta = accepted_at.expect("never accepted");
             assert!((29.0..32.0).contains(&ta), "accepted at {ta}");
-            assert!((n - 30.0).abs() < 0.1 && (d.to_degrees() - 40.0).abs() < 0.1, "{n} {d}");
+            assert!(
+                (n - 30.0).abs() < 0.1 && (d.to_degrees() - 40.0).abs() < 0.1,
+                "{n} {d}"
+            );
         } else {
-            assert!(accepted_at.is_none(), "accepted without rotation at {accepted_at:?}");
+            assert!(
+                accepted_at.is_none(),
+                "accepted without rotation at {accepted_at:?}"
+            );
             assert!((n - 48.0).abs() < 0.1, "{n}");
         }
     }

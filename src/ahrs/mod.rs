@@ -474,7 +474,14 @@ impl<T: Real> Ahrs<T> {
         if !valid(gyr) {
             return Err(Error::NonFinite);
         }
-        check_vec(acc)?;
+        // the accelerometer is not normalised here (only its direction after the low-pass
+        // matters), so a zero test suffices
+        if !valid(acc) {
+            return Err(Error::NonFinite);
+        }
+        if acc.iter().all(|x| *x == T::zero()) {
+            return Err(Error::ZeroVector);
+        }
         let mag_n = match mag {
             Some(m) => Some(check_vec(m)?),
             None => None,
@@ -559,22 +566,28 @@ impl<T: Real> Ahrs<T> {
 
         // ---- inclination correction: rotate the filtered vector to "up" (NED −z) ----
         let a_e = qrot(&s.q_acc, &s.acc_lp);
-        let an = T::hypot3(a_e[0], a_e[1], a_e[2]);
+        let mut a_e = a_e;
+        let mut an = T::hypot3(a_e[0], a_e[1], a_e[2]);
+        if an > T::from_f64(4.0) {
+            // keep 2n(n ± a_z) ≤ 4n² inside the range of 32-bit fixed point (the filtered
+            // specific force is near 1 g except in the first samples after a shock)
+            a_e = scale3(&a_e, one / an);
+            an = one;
+        }
         if an > zero {
-            let inv = one / an;
-            let u = scale3(&a_e, inv);
-            // minimal rotation taking u to (0, 0, −1): axis u × (0,0,−1) = (−u_y, u_x, 0),
-            // q ∝ [1 − u_z, −u_y, u_x, 0], |q|² = 2(1 − u_z). For u_z > 0 (more than a quarter
-            // turn away) that is ill-conditioned, so turn half a turn about x first
-            // (u → (u_x, −u_y, −u_z)): q ∝ [−u_y, 1 + u_z, 0, −u_x], |q|² = 2(1 + u_z).
-            let qc = if u[2] <= zero {
-                let a = one - u[2];
-                let inv = one / (T::TWO * a).sqrt();
-                [a * inv, -u[1] * inv, u[0] * inv, zero]
+            // minimal rotation taking a_e/|a_e| to (0, 0, −1): axis a_e × (0,0,−1) ∝
+            // (−a_y, a_x, 0), q ∝ [n − a_z, −a_y, a_x, 0] with |q|² = 2n(n − a_z), n = |a_e|.
+            // For a_z > 0 (more than a quarter turn away) that is ill-conditioned, so turn half a
+            // turn about x first (a → (a_x, −a_y, −a_z)): q ∝ [−a_y, n + a_z, 0, −a_x],
+            // |q|² = 2n(n + a_z).
+            let qc = if a_e[2] <= zero {
+                let a = an - a_e[2];
+                let inv = one / (T::TWO * an * a).sqrt();
+                [a * inv, -a_e[1] * inv, a_e[0] * inv, zero]
             } else {
-                let a = one + u[2];
-                let inv = one / (T::TWO * a).sqrt();
-                [-u[1] * inv, a * inv, zero, -u[0] * inv]
+                let a = an + a_e[2];
+                let inv = one / (T::TWO * an * a).sqrt();
+                [-a_e[1] * inv, a * inv, zero, -a_e[0] * inv]
             };
             s.q_acc = qmul(&qc, &s.q_acc);
             if c.bias_motion_on && !rest && !init {
