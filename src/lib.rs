@@ -48,10 +48,13 @@
 
 pub mod ahrs;
 pub mod error;
+pub mod filter;
 pub mod integrate;
+pub mod report;
 pub mod scalar;
 pub mod sim;
 pub mod so3;
+pub mod wahba;
 
 pub use error::Error;
 pub use scalar::Real;
