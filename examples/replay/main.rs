@@ -3,7 +3,9 @@
 //! ```text
 //! cargo run --release --example replay -- [OPTIONS] FILE.csv[.gz]
 //!   --scalar f64|f32|i8f24|i16f16|i16f48   scalar type (default f64)
-//!   --preset course                        the UCSC ECE 167 lab configuration (default: real IMU)
+//!   --preset ahrs|complementary|course     estimator: attitude::ahrs::Ahrs (default), the
+//!                                          complementary filter with its real-IMU defaults, or
+//!                                          the UCSC ECE 167 lab configuration
 //!   --no-mag                               6D: ignore the magnetometer
 //!   --euler                                write t,yaw_deg,pitch_deg,roll_deg of R before each
 //!                                          update (the course's indexing); default t,qw,qx,qy,qz
@@ -28,7 +30,7 @@ use std::fs::File;
 use std::io::{self, BufRead, BufWriter, Read, Write};
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: replay [--scalar f64|f32|i8f24|i16f16|i16f48] [--preset course] [--no-mag] [--euler] [--frame ned|enu] [--max-gap S] [--out FILE] FILE.csv[.gz]";
+const USAGE: &str = "usage: replay [--scalar f64|f32|i8f24|i16f16|i16f48] [--preset ahrs|complementary|course] [--no-mag] [--euler] [--frame ned|enu] [--max-gap S] [--out FILE] FILE.csv[.gz]";
 
 fn parse_args(args: &[String]) -> Result<(Options, String, Option<String>), String> {
     let mut o = Options::default();
@@ -46,7 +48,8 @@ fn parse_args(args: &[String]) -> Result<(Options, String, Option<String>), Stri
                 let v = value("--preset")?;
                 o.preset = match v.as_str() {
                     "course" => Preset::Course,
-                    "default" => Preset::Default,
+                    "ahrs" => Preset::Ahrs,
+                    "complementary" => Preset::Complementary,
                     _ => return Err(format!("unknown preset {v:?}")),
                 };
             }

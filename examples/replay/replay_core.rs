@@ -7,12 +7,21 @@
 //! ignored. `Δt` comes from consecutive timestamps (`t_i − t_{i−1}`; the first row uses
 //! `t_1 − t_0`).
 //!
+//! Estimators: by default [`attitude::ahrs::Ahrs`] with `AhrsConfig::default()` (the accurate
+//! one); `--preset complementary` runs the complementary filter with its real-IMU defaults and
+//! `--preset course` the course's configuration. When the file has ground-truth columns
+//! `qw, qx, qy, qz` (BROAD's `q_ES`, sensor → ENU) and `movement`, the summary gives the BROAD
+//! metrics (RMSE of total, heading and inclination error over `movement == 1`) of the 9D run and
+//! of a 6D run alongside.
+//!
 //! A sample the filter (or the conversion to the scalar type) rejects is counted and reported,
 //! and its row still gets the current estimate. A malformed file (wrong number of columns, text
 //! that is not a number, missing required columns) is an error naming the line.
 
 #![allow(dead_code)]
 
+use attitude::ahrs::broad_metric::BroadAccumulator;
+use attitude::ahrs::{Ahrs, AhrsConfig};
 use attitude::filter::{ComplementaryFilter, Config};
 use attitude::integrate::Exponential;
 use attitude::report::{write_decimal, DECIMALS};
@@ -57,8 +66,11 @@ impl ScalarKind {
 /// Which filter configuration.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Preset {
-    /// `Config::default()`: a real IMU (specific force, dip from the data, TRIAD start).
-    Default,
+    /// [`attitude::ahrs::Ahrs`] with `AhrsConfig::default()` (the default).
+    Ahrs,
+    /// The complementary filter with `Config::default()`: a real IMU (specific force, dip from
+    /// the data, TRIAD start).
+    Complementary,
     /// `Config::course()`: the UCSC ECE 167 lab, reproduces the course's file E.
     Course,
 }
@@ -94,7 +106,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             scalar: ScalarKind::F64,
-            preset: Preset::Default,
+            preset: Preset::Ahrs,
             no_mag: false,
             euler: false,
             frame: Frame::Ned,
@@ -165,6 +177,8 @@ pub struct Columns {
     pub acc: [usize; 3],
     /// `mag_x..z`, if present.
     pub mag: Option<[usize; 3]>,
+    /// Ground truth `qw, qx, qy, qz` and `movement`, if present.
+    pub truth: Option<([usize; 4], usize)>,
 }
 
 /// Finds the columns by name in the header line (line 1).
@@ -194,7 +208,14 @@ pub fn parse_header(line: &str) -> Result<Columns, ReplayError> {
     let acc = three("acc_x", "acc_y", "acc_z")
         .ok_or_else(|| ReplayError::at(1, "header has no acc_x,acc_y,acc_z columns"))?;
     let mag = three("mag_x", "mag_y", "mag_z");
+    let truth = (|| {
+        Some((
+            [find("qw")?, find("qx")?, find("qy")?, find("qz")?],
+            find("movement")?,
+        ))
+    })();
     Ok(Columns {
+        truth,
         count: names.len(),
         t,
         gyro,
@@ -216,6 +237,8 @@ pub struct Sample {
     pub acc: [f64; 3],
     /// Magnetometer.
     pub mag: Option<[f64; 3]>,
+    /// Ground truth `q_ES` and whether the row is evaluated (`movement == 1`).
+    pub truth: Option<([f64; 4], bool)>,
 }
 
 /// Parses one data row. `nan`, `inf` are numbers (the sample is then rejected by the filter,
@@ -253,6 +276,13 @@ pub fn parse_row(text: &str, line: usize, cols: &Columns) -> Result<Sample, Repl
         gyro,
         acc: v3(cols.acc)?,
         mag: cols.mag.map(v3).transpose()?,
+        truth: match cols.truth {
+            Some((q, m)) => Some((
+                [num(q[0])?, num(q[1])?, num(q[2])?, num(q[3])?],
+                num(m)? == 1.0,
+            )),
+            None => None,
+        },
     })
 }
 
@@ -291,8 +321,11 @@ impl Rejections {
 }
 
 /// What a run did.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Summary {
+    /// BROAD metrics `[total, heading, inclination]` (deg) of the run and of a 6D run alongside,
+    /// when the file has ground truth.
+    pub broad: Option<BroadMetrics>,
     /// Data rows read.
     pub rows: usize,
     /// Accepted updates.
@@ -303,8 +336,31 @@ pub struct Summary {
     pub used_mag: bool,
 }
 
+/// BROAD RMSEs (deg) over the evaluated rows.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BroadMetrics {
+    /// `[total, heading, inclination]` of the run as configured (9D when the magnetometer is used).
+    pub run: [f64; 3],
+    /// `[total, heading, inclination]` of a 6D run of the same estimator (heading arbitrary).
+    pub six_d: [f64; 3],
+    /// Evaluated rows.
+    pub rows: usize,
+}
+
 impl fmt::Display for Summary {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(b) = &self.broad {
+            writeln!(
+                f,
+                "BROAD RMSE over {} movement rows [deg]: {}D total {:.4}, heading {:.4}, inclination {:.4}; 6D inclination {:.4}",
+                b.rows,
+                if self.used_mag { 9 } else { 6 },
+                b.run[0],
+                b.run[1],
+                b.run[2],
+                b.six_d[2]
+            )?;
+        }
         let r = &self.rejected;
         write!(
             f,
@@ -398,7 +454,7 @@ fn to_t<T: Real>(v: [f64; 3]) -> Option<Vector3<T>> {
 /// The configuration a preset and options give.
 pub fn config_for<T: Real>(opts: &Options) -> Config<T> {
     let mut c = match opts.preset {
-        Preset::Default => Config::default(),
+        Preset::Ahrs | Preset::Complementary => Config::default(),
         Preset::Course => Config::course(),
     };
     if let Some(g) = opts.max_gap {
@@ -430,6 +486,64 @@ fn qmul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
     ]
 }
 
+/// The estimator a preset selects.
+enum Estimator<T: Real> {
+    Ahrs(Ahrs<T>),
+    Cf(ComplementaryFilter<T, Exponential>),
+}
+
+impl<T: Real> Estimator<T> {
+    fn update(
+        &mut self,
+        g: Vector3<T>,
+        a: Vector3<T>,
+        m: Option<Vector3<T>>,
+        dt: T,
+        max_dt: f64,
+    ) -> Result<(), Error> {
+        match self {
+            Estimator::Cf(f) => f.update(g, a, m, dt).map(|_| ()),
+            Estimator::Ahrs(f) => {
+                // the complementary filter rejects gaps itself; Ahrs has no such limit
+                if dt.to_f64() > max_dt {
+                    return Err(Error::InvalidTimeStep);
+                }
+                let v = |x: Vector3<T>| [x[0], x[1], x[2]];
+                match m {
+                    Some(m) => f.update(v(g), v(a), v(m), dt),
+                    None => f.update_6d(v(g), v(a), dt),
+                }
+                .map(|_| ())
+            }
+        }
+    }
+    fn quaternion(&self) -> [f64; 4] {
+        match self {
+            Estimator::Cf(f) => f.quaternion().to_array().map(|c| c.to_f64()),
+            Estimator::Ahrs(f) => f.quaternion().to_array().map(|c| c.to_f64()),
+        }
+    }
+    fn euler_deg(&self) -> [f64; 3] {
+        match self {
+            Estimator::Cf(f) => f.euler().to_degrees_f64(),
+            Estimator::Ahrs(f) => attitude::so3::Euler::from_dcm(&f.dcm())
+                .map(|e| e.to_degrees_f64())
+                .unwrap_or([f64::NAN; 3]),
+        }
+    }
+}
+
+/// `q_ES = q_EN ⊗ q_NS`, `w ≥ 0`.
+fn enu(q: [f64; 4]) -> [f64; 4] {
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let e = qmul([0.0, h, h, 0.0], q);
+    if e[0] < 0.0 {
+        e.map(|c| -c)
+    } else {
+        e
+    }
+}
+
 fn run_typed<T: Real, R: BufRead, W: Write>(
     input: R,
     mut out: W,
@@ -442,10 +556,25 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
     };
     let cols = parse_header(&header)?;
     let config = config_for::<T>(opts);
-    let mut filter = ComplementaryFilter::<T, Exponential>::new(config)
-        .map_err(|e| ReplayError::plain(format!("invalid filter configuration: {e}")))?;
+    let bad = |e: Error| ReplayError::plain(format!("invalid filter configuration: {e}"));
+    let new_estimator = || -> Result<Estimator<T>, ReplayError> {
+        Ok(match opts.preset {
+            Preset::Ahrs => Estimator::Ahrs(Ahrs::new(&AhrsConfig::default()).map_err(bad)?),
+            _ => Estimator::Cf(ComplementaryFilter::<T, Exponential>::new(config).map_err(bad)?),
+        })
+    };
+    let mut filter = new_estimator()?;
     let max_dt = config.max_dt.to_f64();
     let use_mag = cols.mag.is_some() && !opts.no_mag;
+    // the 6D twin for the BROAD metrics, and the accumulators
+    let mut twin = match (cols.truth, use_mag) {
+        (Some(_), true) => Some(new_estimator()?),
+        _ => None,
+    };
+    let mut acc_run = BroadAccumulator::default();
+    let mut acc_6d = BroadAccumulator::default();
+    let mut evaluated = 0usize;
+    let has_truth = cols.truth.is_some();
     let mut rows = Rows {
         lines,
         line: 1,
@@ -473,7 +602,7 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
             (None, None) => None,
         };
         if opts.euler {
-            let e = filter.euler().to_degrees_f64();
+            let e = filter.euler_deg();
             write_row(&mut out, s.t, &e)?;
         }
         if let Some(dt) = dt {
@@ -487,7 +616,10 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
                     T::try_from_f64(dt),
                 ) {
                     (Some(g), Some(a), m, Some(dt_t)) if !matches!(m, Some(None)) => {
-                        filter.update(g, a, m.flatten(), dt_t).map(|_| ())
+                        if let Some(tw) = twin.as_mut() {
+                            let _ = tw.update(g, a, None, dt_t, max_dt);
+                        }
+                        filter.update(g, a, m.flatten(), dt_t, max_dt)
                     }
                     _ => Err(Error::NonFinite),
                 }
@@ -511,19 +643,18 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
                 }
             }
         }
+        if let Some((q_ref, true)) = s.truth {
+            let q = enu(filter.quaternion());
+            acc_run.push(q, q_ref);
+            let q6 = twin.as_ref().map_or(q, |t| enu(t.quaternion()));
+            acc_6d.push(q6, q_ref);
+            evaluated += 1;
+        }
         if !opts.euler {
-            let q = filter.quaternion().to_array().map(|c| c.to_f64());
+            let q = filter.quaternion();
             let q = match opts.frame {
                 Frame::Ned => q,
-                Frame::Enu => {
-                    let h = std::f64::consts::FRAC_1_SQRT_2;
-                    let e = qmul([0.0, h, h, 0.0], q);
-                    if e[0] < 0.0 {
-                        e.map(|c| -c)
-                    } else {
-                        e
-                    }
-                }
+                Frame::Enu => enu(q),
             };
             write_row(&mut out, s.t, &q)?;
         }
@@ -533,5 +664,13 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
         current = next;
     }
     out.flush()?;
+    if has_truth {
+        let (a, b) = (acc_run.rmse_deg(), acc_6d.rmse_deg());
+        summary.broad = Some(BroadMetrics {
+            run: [a.total, a.heading, a.inclination],
+            six_d: [b.total, b.heading, b.inclination],
+            rows: evaluated,
+        });
+    }
     Ok(summary)
 }
