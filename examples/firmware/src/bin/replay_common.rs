@@ -1,0 +1,51 @@
+// Shared body of the replay binaries (included with `include!`, one scalar type per binary).
+use attitude_firmware::csv::LineReader;
+use attitude_firmware::filter::Filter;
+use attitude_firmware::replay::{run, ReplayError};
+use attitude_firmware::semihost::{eprint, exit, BufWriter, File};
+
+/// Input and output, relative to QEMU's working directory (replay.sh sets it up).
+const INPUT: &str = "input.csv";
+const OUTPUT: &str = "output.csv";
+
+fn replay() -> bool {
+    let Some(inp) = File::open_read(INPUT) else {
+        eprint(format_args!("replay: cannot open {INPUT}\n"));
+        return false;
+    };
+    let Some(outf) = File::create(OUTPUT) else {
+        eprint(format_args!("replay: cannot create {OUTPUT}\n"));
+        return false;
+    };
+    let mut reader: LineReader<File, 4096> = LineReader::new(inp);
+    let mut out: BufWriter<2048> = BufWriter::new(outf);
+    let mut filter = Filter::<Scalar>::new();
+    match run::<Scalar, _, _, _, 4096>(&mut reader, &mut filter, &mut out) {
+        Ok(s) => {
+            if !out.flush() {
+                eprint(format_args!("replay: write error\n"));
+                return false;
+            }
+            eprint(format_args!(
+                "replay ({}): {} rows, {} rejected updates\n",
+                <Scalar as attitude::Real>::NAME,
+                s.rows,
+                s.rejected
+            ));
+            true
+        }
+        Err(ReplayError::Csv(e)) => {
+            eprint(format_args!("replay: {e:?}\n"));
+            false
+        }
+        Err(ReplayError::Write) => {
+            eprint(format_args!("replay: write error\n"));
+            false
+        }
+    }
+}
+
+#[cortex_m_rt::entry]
+fn main() -> ! {
+    exit(replay())
+}
