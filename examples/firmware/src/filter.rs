@@ -57,6 +57,9 @@ impl<T: Real> Estimator<T> for Filter<T> {
         self.b -= w * (self.ki * dt);
         Ok(())
     }
+    fn dcm(&self) -> Matrix3<T> {
+        self.r
+    }
     fn quaternion(&self) -> Quaternion<T> {
         Quaternion::from_dcm(&self.r).unwrap_or_else(|_| Quaternion::identity())
     }

@@ -7,7 +7,7 @@
 use crate::bench::{attitude_bench_start, attitude_bench_stop};
 use crate::csv::{ByteSource, Columns, CsvError, LineReader};
 use crate::format;
-use attitude::so3::{Quaternion, Vector3};
+use attitude::so3::{Matrix3, Quaternion, Vector3};
 use attitude::{Error, Real};
 use core::fmt::Write;
 use core::hint::black_box;
@@ -25,6 +25,8 @@ pub trait Estimator<T: Real> {
     ) -> Result<(), Error>;
     /// The current estimate (body → NED, scalar first, `w ≥ 0`).
     fn quaternion(&self) -> Quaternion<T>;
+    /// The current DCM `R` (NED → body).
+    fn dcm(&self) -> Matrix3<T>;
 }
 
 /// Why a replay stopped.

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Replays a recording on an emulated microcontroller and writes the filter's output.
+#
+#   examples/firmware/replay.sh RECORDING OUT [--scalar f32|i8f24] [--cpu m4f|m3|m0] [--count FILE]
+#
+# RECORDING: CSV (or .csv.gz) in the host replay's input layout (columns t, gyr_*, acc_*, mag_*).
+# OUT: receives `t,qw,qx,qy,qz`, byte for byte what the host replay writes for the same scalar.
+# --scalar: f32 (default) or i8f24.
+# --cpu: m4f (default for f32; QEMU netduinoplus2, STM32F405, the F411RE's memory map), m3
+#        (lm3s6965evb), m0 (microbit; default for i8f24).
+# --count FILE: also count instructions per filter update with tools/qemu's TCG plugin and write
+#        its summary line to FILE.
+# Builds the firmware (cargo, release) and installs QEMU locally (tools/qemu/install.sh) if needed.
+# Exit status: 0 on success, non-zero if the build, the emulator or the replay failed.
+set -euo pipefail
+
+usage() { sed -n '2,16p' "$0" >&2; exit 2; }
+[ $# -ge 2 ] || usage
+recording="$1"; out="$2"; shift 2
+scalar=f32; cpu=""; count=""
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --scalar) scalar="$2"; shift 2 ;;
+        --cpu) cpu="$2"; shift 2 ;;
+        --count) count="$2"; shift 2 ;;
+        *) usage ;;
+    esac
+done
+case "$scalar" in f32|i8f24) ;; *) echo "replay.sh: unknown scalar '$scalar'" >&2; exit 2 ;; esac
+[ -n "$cpu" ] || { [ "$scalar" = f32 ] && cpu=m4f || cpu=m0; }
+case "$cpu" in
+    m4f) target=thumbv7em-none-eabihf; machine=netduinoplus2 ;;
+    m3)  target=thumbv7m-none-eabi;    machine=lm3s6965evb ;;
+    m0)  target=thumbv6m-none-eabi;    machine=microbit ;;
+    *) echo "replay.sh: unknown cpu '$cpu'" >&2; exit 2 ;;
+esac
+[ -f "$recording" ] || { echo "replay.sh: no such file: $recording" >&2; exit 2; }
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+repo="$(cd "$here/../.." && pwd)"
+qemu_dir="${ATTITUDE_QEMU_DIR:-$repo/target/qemu}"
+
+# Build (cargo does nothing when up to date) and install QEMU (idempotent).
+rustup target list --installed 2>/dev/null | grep -qx "$target" || rustup target add "$target" >&2
+(cd "$here" && cargo build --quiet --release --target "$target" --bin "replay-$scalar")
+elf="$here/target/$target/release/replay-$scalar"
+if [ ! -x "$qemu_dir/bin/qemu-system-arm" ] || { [ -n "$count" ] && [ ! -f "$qemu_dir/lib/libinsn_count.so" ]; }; then
+    "$repo/tools/qemu/install.sh" "$qemu_dir" >&2
+fi
+
+# The firmware opens input.csv and writes output.csv in QEMU's working directory.
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+case "$recording" in
+    *.gz) gzip -dc "$recording" > "$work/input.csv" ;;
+    *) cp "$recording" "$work/input.csv" ;;
+esac
+
+plugin=()
+if [ -n "$count" ]; then
+    sym() { nm "$elf" | awk -v s="$1" '$3 == s { print "0x" $1 }'; }
+    start="$(sym attitude_bench_start)"; stop="$(sym attitude_bench_stop)"
+    [ -n "$start" ] && [ -n "$stop" ] || { echo "replay.sh: markers not found in $elf" >&2; exit 1; }
+    plugin=(-plugin "$qemu_dir/lib/libinsn_count.so,start=$start,stop=$stop,out=$work/count.txt")
+fi
+
+status=0
+(cd "$work" && timeout 1800 "$qemu_dir/bin/qemu-system-arm" -M "$machine" -nographic \
+    -monitor none -serial none -semihosting-config enable=on,target=native \
+    "${plugin[@]}" -kernel "$elf") || status=$?
+if [ "$status" -ne 0 ]; then
+    echo "replay.sh: the firmware replay failed (QEMU exit status $status)" >&2
+    exit "$status"
+fi
+mv "$work/output.csv" "$out"
+if [ -n "$count" ]; then
+    printf 'target=%s machine=%s scalar=%s %s\n' "$target" "$machine" "$scalar" "$(cat "$work/count.txt")" > "$count"
+fi
