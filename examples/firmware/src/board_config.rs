@@ -58,7 +58,6 @@ pub fn to_body(v: &[f32; 3]) -> Vector3<f32> {
 }
 
 /// [`MISALIGNMENT`] as a matrix, for the filter configuration.
-#[allow(dead_code)]
 pub fn misalignment() -> Matrix3<f32> {
     mat(&MISALIGNMENT)
 }

@@ -1,7 +1,6 @@
 //! `attitude` on Cortex-M: the pieces shared by the QEMU replay binaries and the board binary.
 //!
 //! * [`csv`]: a `no_std` reader for recordings in the replay tool's input layout.
-//! * [`format`]: the output line format (byte-identical to the host replay).
 //! * [`replay`]: the replay loop, generic over the scalar type.
 //! * [`filter`]: the filter configuration the firmware runs.
 //! * [`bench`]: markers for the QEMU instruction counter.
@@ -12,7 +11,6 @@
 pub mod bench;
 pub mod csv;
 pub mod filter;
-pub mod format;
 pub mod replay;
 #[cfg(all(target_arch = "arm", target_os = "none", not(feature = "board")))]
 pub mod semihost;

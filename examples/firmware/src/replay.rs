@@ -1,12 +1,21 @@
 //! The replay loop, generic over the scalar type: CSV rows in, quaternion rows out.
 //!
-//! The same function runs on the host (unit tests) and on the target; only the byte source and
-//! the writer differ. The filter update of each row is bracketed by the instruction-counter
-//! markers of [`crate::bench`].
+//! It follows the host replay (`examples/replay/replay_core.rs`, `run_typed`, default options)
+//! step for step, so both write the same bytes:
+//! * `Δt` is the backward difference `t_i − t_{i−1}` of the timestamps (in `f64`); the first row
+//!   looks ahead (`t_1 − t_0`); a non-finite `t` is not used as the previous time.
+//! * `Δt ≤ 0` (or NaN) is rejected before conversion; the sensor values and `Δt` are converted
+//!   with [`Real::try_from_f64`] (NaN, infinities, out-of-range values reject the sample).
+//! * Every row gets one output line `t,qw,qx,qy,qz` (body → NED) with the state after its
+//!   update, or the unchanged state if the sample was rejected; numbers are written by
+//!   [`attitude::report::write_decimal`] with [`attitude::report::DECIMALS`] decimals.
+//!
+//! The filter update of each row is bracketed by the instruction-counter markers of
+//! [`crate::bench`]; the conversions before and the output after are not counted.
 
 use crate::bench::{attitude_bench_start, attitude_bench_stop};
-use crate::csv::{ByteSource, Columns, CsvError, LineReader};
-use crate::format;
+use crate::csv::{is_blank, ByteSource, Columns, CsvError, LineReader, Row};
+use attitude::report::{write_decimal, DECIMALS};
 use attitude::so3::{Matrix3, Quaternion, Vector3};
 use attitude::{Error, Real};
 use core::fmt::Write;
@@ -15,12 +24,12 @@ use core::hint::black_box;
 /// What the replay needs from an attitude filter.
 pub trait Estimator<T: Real> {
     /// One update with body rate `gyr` (rad/s), accelerometer `acc`, optional magnetometer `mag`
-    /// and time step `dt` (s).
+    /// and time step `dt` (s). On error the state is unchanged.
     fn update(
         &mut self,
-        gyr: &Vector3<T>,
-        acc: &Vector3<T>,
-        mag: Option<&Vector3<T>>,
+        gyr: Vector3<T>,
+        acc: Vector3<T>,
+        mag: Option<Vector3<T>>,
         dt: T,
     ) -> Result<(), Error>;
     /// The current estimate (body → NED, scalar first, `w ≥ 0`).
@@ -54,19 +63,62 @@ impl From<core::fmt::Error> for ReplayError {
 pub struct Summary {
     /// Data rows read.
     pub rows: u32,
-    /// Updates the filter rejected (its state stayed unchanged; the row is still written).
+    /// Accepted updates.
+    pub accepted: u32,
+    /// Rejected samples (their rows still get the current estimate).
     pub rejected: u32,
+    /// The magnetometer was used (9D).
+    pub used_mag: bool,
 }
 
-fn vec3<T: Real>(a: &[f64; 3]) -> Vector3<T> {
-    Vector3::new(T::from_f64(a[0]), T::from_f64(a[1]), T::from_f64(a[2]))
+fn to_t<T: Real>(v: &[f64; 3]) -> Option<Vector3<T>> {
+    Some(Vector3::new(
+        T::try_from_f64(v[0])?,
+        T::try_from_f64(v[1])?,
+        T::try_from_f64(v[2])?,
+    ))
+}
+
+fn next_row<S: ByteSource, const N: usize>(
+    input: &mut LineReader<S, N>,
+    cols: &Columns,
+) -> Result<Option<Row>, CsvError> {
+    while let Some((n, line)) = input.next_line()? {
+        if is_blank(line) {
+            continue;
+        }
+        return cols.parse_row(line, n).map(Some);
+    }
+    Ok(None)
+}
+
+/// Writes `t,qw,qx,qy,qz\n` like the host replay.
+pub fn write_row<T: Real, W: Write>(out: &mut W, t: f64, q: &Quaternion<T>) -> core::fmt::Result {
+    write_decimal(out, t, DECIMALS)?;
+    for c in q.to_array() {
+        out.write_char(',')?;
+        write_decimal(out, c.to_f64(), DECIMALS)?;
+    }
+    out.write_char('\n')
+}
+
+/// One update between the counter's markers.
+#[inline(always)]
+fn counted_update<T: Real, E: Estimator<T>>(
+    est: &mut E,
+    g: Vector3<T>,
+    a: Vector3<T>,
+    m: Option<Vector3<T>>,
+    dt: T,
+) -> Result<(), Error> {
+    let (g, a, m, dt) = black_box((g, a, m, dt));
+    attitude_bench_start();
+    let r = est.update(g, a, m, dt);
+    attitude_bench_stop();
+    black_box(r)
 }
 
 /// Runs `est` over every row of `input` and writes the header and one line per row to `out`.
-///
-/// The time step of row `k > 0` is `t_k − t_{k−1}` (computed in `f64`, then converted); the first
-/// row is used with the step of the second... see the module docs of the host replay: both use
-/// the same rule.
 pub fn run<T, E, S, W, const N: usize>(
     input: &mut LineReader<S, N>,
     est: &mut E,
@@ -80,36 +132,91 @@ where
 {
     let (_, header) = input.next_line()?.ok_or(CsvError::Empty)?;
     let cols = Columns::from_header(header)?;
-    out.write_str(format::HEADER)?;
+    let use_mag = cols.has_mag();
+    out.write_str("t,qw,qx,qy,qz\n")?;
 
     // Calibration interval: an empty marker pair, so the counter can subtract the overhead.
     attitude_bench_start();
     attitude_bench_stop();
 
-    let mut summary = Summary::default();
-    let mut t_prev: Option<f64> = None;
-    while let Some((n, line)) = input.next_line()? {
-        if line.is_empty() {
-            continue;
-        }
-        let row = cols.parse_row(line, n)?;
+    let mut summary = Summary {
+        used_mag: use_mag,
+        ..Summary::default()
+    };
+    let mut current = next_row(input, &cols)?;
+    let mut prev_t: Option<f64> = None;
+    while let Some(s) = current {
+        let next = next_row(input, &cols)?;
         summary.rows += 1;
-        let dt = match t_prev {
-            Some(tp) => row.t - tp,
-            None => 0.0,
+        let dt = match (prev_t, &next) {
+            (Some(p), _) => Some(s.t - p),
+            (None, Some(n)) => Some(n.t - s.t),
+            (None, None) => None,
         };
-        t_prev = Some(row.t);
-        let gyr = black_box(vec3::<T>(&row.gyr));
-        let acc = black_box(vec3::<T>(&row.acc));
-        let mag = black_box(row.mag.as_ref().map(vec3::<T>));
-        let dt = black_box(T::from_f64(dt));
-        attitude_bench_start();
-        let r = est.update(&gyr, &acc, mag.as_ref(), dt);
-        attitude_bench_stop();
-        if black_box(r).is_err() {
-            summary.rejected += 1;
+        if let Some(dt) = dt {
+            let result = if !(dt > 0.0) {
+                Err(Error::InvalidTimeStep)
+            } else {
+                let m = if use_mag { s.mag.as_ref().map(to_t::<T>) } else { None };
+                match (to_t::<T>(&s.gyr), to_t::<T>(&s.acc), m, T::try_from_f64(dt)) {
+                    (Some(g), Some(a), m, Some(dt_t)) if !matches!(m, Some(None)) => {
+                        counted_update(est, g, a, m.flatten(), dt_t)
+                    }
+                    _ => Err(Error::NonFinite),
+                }
+            };
+            match result {
+                Ok(()) => summary.accepted += 1,
+                Err(_) => summary.rejected += 1,
+            }
         }
-        format::write_row(out, row.t, &est.quaternion())?;
+        write_row(out, s.t, &est.quaternion())?;
+        if s.t.is_finite() {
+            prev_t = Some(s.t);
+        }
+        current = next;
     }
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::filter::default_filter;
+
+    mod heapless_string {
+        pub struct Buf(pub [u8; 4096], pub usize);
+        impl core::fmt::Write for Buf {
+            fn write_str(&mut self, s: &str) -> core::fmt::Result {
+                let b = s.as_bytes();
+                if self.1 + b.len() > self.0.len() {
+                    return Err(core::fmt::Error);
+                }
+                self.0[self.1..self.1 + b.len()].copy_from_slice(b);
+                self.1 += b.len();
+                Ok(())
+            }
+        }
+    }
+
+    #[test]
+    fn rows_rejections_and_format() {
+        // Row 3 repeats the timestamp (rejected), row 4 has a zero accelerometer (rejected).
+        let text = b"t,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z\n\
+0.00,0.01,0,0,0,0,-9.8,20,0,40\n0.01,0.01,0,0,0,0,-9.8,20,0,40\n0.01,0,0,0,0,0,-9.8,20,0,40\n\
+0.02,0,0,0,0,0,0,20,0,40\n0.03,0,0,0,0,0,-9.8,20,0,40\n";
+        let mut r: LineReader<&[u8], 128> = LineReader::new(&text[..]);
+        let mut f = default_filter::<f32>().unwrap();
+        let mut out = heapless_string::Buf([0; 4096], 0);
+        let s = run::<f32, _, _, _, 128>(&mut r, &mut f, &mut out).unwrap();
+        assert_eq!((s.rows, s.accepted, s.rejected), (5, 3, 2));
+        let text = core::str::from_utf8(&out.0[..out.1]).unwrap();
+        let lines: [&str; 7] = core::array::from_fn(|i| text.lines().nth(i).unwrap_or(""));
+        assert_eq!(lines[0], "t,qw,qx,qy,qz");
+        assert!(lines[1].starts_with("0.000000000,"));
+        // rejected rows repeat the previous estimate
+        assert_eq!(lines[2].split_once(',').unwrap().1, lines[3].split_once(',').unwrap().1);
+        assert_eq!(lines[3].split_once(',').unwrap().1, lines[4].split_once(',').unwrap().1);
+        assert_eq!(lines[6], "");
+    }
 }

@@ -15,14 +15,14 @@
 mod board_config;
 
 use attitude::so3::Euler;
+use attitude::filter::Config;
 use attitude_firmware::filter::Filter;
-use attitude_firmware::replay::Estimator;
 use board_config as cfg;
 use bno055::{BNO055OperationMode, Bno055};
 use core::fmt::Write;
 use core::panic::PanicInfo;
 use cortex_m_rt::entry;
-use stm32f4xx_hal::{i2c::I2c, pac, prelude::*, rcc::Config};
+use stm32f4xx_hal::{i2c::I2c, pac, prelude::*, rcc};
 
 #[panic_handler]
 fn panic(_info: &PanicInfo) -> ! {
@@ -40,7 +40,7 @@ fn v3(v: mint::Vector3<f32>) -> [f32; 3] {
 fn main() -> ! {
     let dp = pac::Peripherals::take().unwrap();
     // 16 MHz internal oscillator, PLL to 100 MHz (the F411's maximum).
-    let mut rcc = dp.RCC.freeze(Config::hsi().sysclk(100.MHz()));
+    let mut rcc = dp.RCC.freeze(rcc::Config::hsi().sysclk(100.MHz()));
     let gpioa = dp.GPIOA.split(&mut rcc);
     let gpiob = dp.GPIOB.split(&mut rcc);
 
@@ -64,7 +64,9 @@ fn main() -> ! {
     let _ = writeln!(tx, "# attitude board: BNO055 AMG mode, {} Hz, f32\r", cfg::LOOP_HZ);
     let _ = writeln!(tx, "# yaw_deg,pitch_deg,roll_deg\r");
 
-    let mut filter = Filter::<f32>::new();
+    let mut config = Config::<f32>::default();
+    config.misalignment = cfg::misalignment();
+    let mut filter = Filter::new(config).unwrap();
     let dt = 1.0 / cfg::LOOP_HZ as f32;
     let mut timer = dp.TIM2.counter_hz(&mut rcc);
     timer.start(cfg::LOOP_HZ.Hz()).unwrap();
@@ -81,10 +83,10 @@ fn main() -> ! {
         let gyr = v3(g).map(|x| x.to_radians());
         let gyr = cfg::to_body(&[gyr[0] - cfg::GYRO_BIAS[0], gyr[1] - cfg::GYRO_BIAS[1], gyr[2] - cfg::GYRO_BIAS[2]]);
         let (acc, mag) = (cfg::to_body(&acc), cfg::to_body(&mag));
-        if filter.update(&gyr, &acc, Some(&mag), dt).is_err() {
+        if filter.update(gyr, acc, Some(mag), dt).is_err() {
             errors += 1;
         }
-        if let Ok(e) = Euler::from_dcm(&filter.dcm()) {
+        if let Ok(e) = Euler::from_dcm(filter.dcm()) {
             let _ = writeln!(
                 tx,
                 "{:.2},{:.2},{:.2}\r",

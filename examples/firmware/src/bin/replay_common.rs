@@ -1,6 +1,6 @@
 // Shared body of the replay binaries (included with `include!`, one scalar type per binary).
 use attitude_firmware::csv::LineReader;
-use attitude_firmware::filter::Filter;
+use attitude_firmware::filter::default_filter;
 use attitude_firmware::replay::{run, ReplayError};
 use attitude_firmware::semihost::{eprint, exit, BufWriter, File};
 
@@ -19,7 +19,10 @@ fn replay() -> bool {
     };
     let mut reader: LineReader<File, 4096> = LineReader::new(inp);
     let mut out: BufWriter<2048> = BufWriter::new(outf);
-    let mut filter = Filter::<Scalar>::new();
+    let Ok(mut filter) = default_filter::<Scalar>() else {
+        eprint(format_args!("replay: invalid filter configuration\n"));
+        return false;
+    };
     match run::<Scalar, _, _, _, 4096>(&mut reader, &mut filter, &mut out) {
         Ok(s) => {
             if !out.flush() {
@@ -27,10 +30,12 @@ fn replay() -> bool {
                 return false;
             }
             eprint(format_args!(
-                "replay ({}): {} rows, {} rejected updates\n",
+                "replay ({}): {} rows, {} updates accepted, {} samples rejected ({}D)\n",
                 <Scalar as attitude::Real>::NAME,
                 s.rows,
-                s.rejected
+                s.accepted,
+                s.rejected,
+                if s.used_mag { 9 } else { 6 }
             ));
             true
         }
