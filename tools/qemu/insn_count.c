@@ -7,6 +7,9 @@
  *                marker functions (attitude_bench_start / attitude_bench_stop, Thumb bit cleared).
  *   out          file for the summary (default: stderr).
  *   intervals    optional file receiving one line per interval: its instruction count.
+ *   profile      optional file receiving, for every TB executed inside intervals (the first
+ *                excluded), `0xADDR COUNT`: its start address and the instructions it executed
+ *                there in total (map addresses to functions/lines with llvm-symbolizer).
  *
  * An interval begins when the translation block (TB) starting at `start` executes, and ends when
  * the TB starting at `stop` executes; it counts every instruction of every TB executed in between,
@@ -31,7 +34,7 @@
 
 QEMU_PLUGIN_EXPORT int qemu_plugin_version = QEMU_PLUGIN_VERSION;
 
-enum { FLAG_START = 1, FLAG_STOP = 2, FLAG_BITS = 2 };
+enum { FLAG_START = 1, FLAG_STOP = 2 };
 
 static uint64_t start_addr = UINT64_MAX, stop_addr = UINT64_MAX;
 static uint64_t total;          /* all executed instructions */
@@ -39,13 +42,36 @@ static uint64_t current;        /* instructions in the open interval */
 static int active;
 static uint64_t n_intervals;    /* closed intervals, the first included */
 static uint64_t first, sum, min_c = UINT64_MAX, max_c;
-static char *out_path, *intervals_path;
+static char *out_path, *intervals_path, *profile_path;
 static FILE *intervals_file;
+
+/* Profile: open addressing hash table of TB start address -> instructions executed. */
+#define PROFILE_SLOTS (1u << 16)
+static uint64_t prof_addr[PROFILE_SLOTS], prof_count[PROFILE_SLOTS];
+
+static void profile_add(uint64_t addr, uint64_t n)
+{
+    uint32_t h = (uint32_t)((addr * 0x9E3779B97F4A7C15ull) >> 48) & (PROFILE_SLOTS - 1);
+    for (uint32_t i = 0; i < PROFILE_SLOTS; i++, h = (h + 1) & (PROFILE_SLOTS - 1)) {
+        if (prof_count[h] == 0 || prof_addr[h] == addr) {
+            prof_addr[h] = addr;
+            prof_count[h] += n;
+            return;
+        }
+    }
+}
+
+struct tb_info {
+    uint64_t vaddr;
+    uint64_t n;
+    int flags;
+};
 
 static void tb_exec(unsigned int vcpu_index, void *udata)
 {
-    uintptr_t v = (uintptr_t)udata;
-    uint64_t n = v >> FLAG_BITS;
+    const struct tb_info *tb = udata;
+    uint64_t n = tb->n;
+    int v = tb->flags;
     (void)vcpu_index;
     if ((v & FLAG_STOP) && active) {
         active = 0;
@@ -72,17 +98,26 @@ static void tb_exec(unsigned int vcpu_index, void *udata)
     total += n;
     if (active) {
         current += n;
+        if (profile_path && n_intervals > 0) {
+            profile_add(tb->vaddr, n);
+        }
     }
 }
 
 static void tb_trans(qemu_plugin_id_t id, struct qemu_plugin_tb *tb)
 {
-    uint64_t vaddr = qemu_plugin_tb_vaddr(tb);
-    uintptr_t n = qemu_plugin_tb_n_insns(tb);
-    uintptr_t flags = (vaddr == start_addr ? FLAG_START : 0) | (vaddr == stop_addr ? FLAG_STOP : 0);
+    /* One record per translation, never freed: TBs are few (a firmware image), and QEMU may
+     * still run a TB after a flush of the cache. */
+    struct tb_info *info = malloc(sizeof *info);
     (void)id;
-    qemu_plugin_register_vcpu_tb_exec_cb(tb, tb_exec, QEMU_PLUGIN_CB_NO_REGS,
-                                         (void *)((n << FLAG_BITS) | flags));
+    if (!info) {
+        abort();
+    }
+    info->vaddr = qemu_plugin_tb_vaddr(tb);
+    info->n = qemu_plugin_tb_n_insns(tb);
+    info->flags = (info->vaddr == start_addr ? FLAG_START : 0) |
+                  (info->vaddr == stop_addr ? FLAG_STOP : 0);
+    qemu_plugin_register_vcpu_tb_exec_cb(tb, tb_exec, QEMU_PLUGIN_CB_NO_REGS, info);
 }
 
 static void at_exit(qemu_plugin_id_t id, void *p)
@@ -111,6 +146,17 @@ static void at_exit(qemu_plugin_id_t id, void *p)
     if (f != stderr) {
         fclose(f);
     }
+    if (profile_path) {
+        FILE *pf = fopen(profile_path, "w");
+        if (pf) {
+            for (uint32_t i = 0; i < PROFILE_SLOTS; i++) {
+                if (prof_count[i]) {
+                    fprintf(pf, "0x%" PRIx64 " %" PRIu64 "\n", prof_addr[i], prof_count[i]);
+                }
+            }
+            fclose(pf);
+        }
+    }
 }
 
 static int parse_addr(const char *s, uint64_t *v)
@@ -138,6 +184,8 @@ QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_
             stop_addr &= ~(uint64_t)1;
         } else if (strcmp(k, "out") == 0) {
             out_path = strdup(v);
+        } else if (strcmp(k, "profile") == 0) {
+            profile_path = strdup(v);
         } else if (strcmp(k, "intervals") == 0) {
             intervals_path = strdup(v);
         } else {

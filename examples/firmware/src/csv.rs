@@ -81,7 +81,9 @@ impl Columns {
         } else if let Some(g) = three(header, "gyro_x_counts", "gyro_y_counts", "gyro_z_counts") {
             (g, true)
         } else {
-            return Err(CsvError::MissingColumn("gyr_x,gyr_y,gyr_z or gyro_*_counts"));
+            return Err(CsvError::MissingColumn(
+                "gyr_x,gyr_y,gyr_z or gyro_*_counts",
+            ));
         };
         let acc = three(header, "acc_x", "acc_y", "acc_z")
             .ok_or(CsvError::MissingColumn("acc_x,acc_y,acc_z"))?;
@@ -228,7 +230,10 @@ impl<S: ByteSource, const N: usize> LineReader<S, N> {
     /// at the end.
     pub fn next_line(&mut self) -> Result<Option<(u32, &[u8])>, CsvError> {
         loop {
-            if let Some(p) = self.buf[self.start..self.end].iter().position(|&b| b == b'\n') {
+            if let Some(p) = self.buf[self.start..self.end]
+                .iter()
+                .position(|&b| b == b'\n')
+            {
                 let a = self.start;
                 self.start += p + 1;
                 self.line += 1;
@@ -245,7 +250,11 @@ impl<S: ByteSource, const N: usize> LineReader<S, N> {
                 let (a, b) = (self.start, self.end);
                 self.start = self.end;
                 self.line += 1;
-                let b = if b > a && self.buf[b - 1] == b'\r' { b - 1 } else { b };
+                let b = if b > a && self.buf[b - 1] == b'\r' {
+                    b - 1
+                } else {
+                    b
+                };
                 return Ok(Some((self.line, &self.buf[a..b])));
             }
             // Move the partial line to the front and refill.
@@ -296,12 +305,20 @@ mod tests {
 
     #[test]
     fn course_counts_and_partial_mag() {
-        let c = Columns::from_header(b"t,gyro_x_counts,gyro_y_counts,gyro_z_counts,acc_x,acc_y,acc_z,mag_x")
-            .unwrap();
+        let c = Columns::from_header(
+            b"t,gyro_x_counts,gyro_y_counts,gyro_z_counts,acc_x,acc_y,acc_z,mag_x",
+        )
+        .unwrap();
         assert!(c.gyro_counts && !c.has_mag());
         let row = c.parse_row(b"0,131.068,0,-262.136,0,0,1,5", 2).unwrap();
-        assert_eq!(row.gyr[0], 131.068 / COURSE_COUNTS_PER_DPS * core::f64::consts::PI / 180.0);
-        assert_eq!(row.gyr[2], -262.136 / COURSE_COUNTS_PER_DPS * core::f64::consts::PI / 180.0);
+        assert_eq!(
+            row.gyr[0],
+            131.068 / COURSE_COUNTS_PER_DPS * core::f64::consts::PI / 180.0
+        );
+        assert_eq!(
+            row.gyr[2],
+            -262.136 / COURSE_COUNTS_PER_DPS * core::f64::consts::PI / 180.0
+        );
     }
 
     #[test]
@@ -317,7 +334,11 @@ mod tests {
         );
         assert_eq!(
             c.parse_row(b"1,2,3,4,5,6", 3),
-            Err(CsvError::FieldCount { line: 3, expected: 7, found: 6 })
+            Err(CsvError::FieldCount {
+                line: 3,
+                expected: 7,
+                found: 6
+            })
         );
         let long = [b'1'; 40];
         let mut r: LineReader<&[u8], 16> = LineReader::new(&long[..]);

@@ -7,6 +7,8 @@
 //! * `semihost` (ARM only): host files over semihosting.
 #![no_std]
 #![warn(missing_docs)]
+// `!(x > 0.0)` is deliberate: it is true for NaN, as in the host replay.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod bench;
 pub mod csv;

@@ -157,7 +157,11 @@ where
             let result = if !(dt > 0.0) {
                 Err(Error::InvalidTimeStep)
             } else {
-                let m = if use_mag { s.mag.as_ref().map(to_t::<T>) } else { None };
+                let m = if use_mag {
+                    s.mag.as_ref().map(to_t::<T>)
+                } else {
+                    None
+                };
                 match (to_t::<T>(&s.gyr), to_t::<T>(&s.acc), m, T::try_from_f64(dt)) {
                     (Some(g), Some(a), m, Some(dt_t)) if !matches!(m, Some(None)) => {
                         counted_update(est, g, a, m.flatten(), dt_t)
@@ -215,8 +219,14 @@ mod tests {
         assert_eq!(lines[0], "t,qw,qx,qy,qz");
         assert!(lines[1].starts_with("0.000000000,"));
         // rejected rows repeat the previous estimate
-        assert_eq!(lines[2].split_once(',').unwrap().1, lines[3].split_once(',').unwrap().1);
-        assert_eq!(lines[3].split_once(',').unwrap().1, lines[4].split_once(',').unwrap().1);
+        assert_eq!(
+            lines[2].split_once(',').unwrap().1,
+            lines[3].split_once(',').unwrap().1
+        );
+        assert_eq!(
+            lines[3].split_once(',').unwrap().1,
+            lines[4].split_once(',').unwrap().1
+        );
         assert_eq!(lines[6], "");
     }
 }

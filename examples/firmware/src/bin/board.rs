@@ -14,11 +14,11 @@
 #[path = "../board_config.rs"]
 mod board_config;
 
-use attitude::so3::Euler;
 use attitude::filter::Config;
+use attitude::so3::Euler;
 use attitude_firmware::filter::Filter;
-use board_config as cfg;
 use bno055::{BNO055OperationMode, Bno055};
+use board_config as cfg;
 use core::fmt::Write;
 use core::panic::PanicInfo;
 use cortex_m_rt::entry;
@@ -61,11 +61,17 @@ fn main() -> ! {
     }
     // Raw accelerometer, magnetometer and gyroscope; the chip's own fusion stays off.
     imu.set_mode(BNO055OperationMode::AMG, &mut delay).unwrap();
-    let _ = writeln!(tx, "# attitude board: BNO055 AMG mode, {} Hz, f32\r", cfg::LOOP_HZ);
+    let _ = writeln!(
+        tx,
+        "# attitude board: BNO055 AMG mode, {} Hz, f32\r",
+        cfg::LOOP_HZ
+    );
     let _ = writeln!(tx, "# yaw_deg,pitch_deg,roll_deg\r");
 
-    let mut config = Config::<f32>::default();
-    config.misalignment = cfg::misalignment();
+    let config = Config::<f32> {
+        misalignment: cfg::misalignment(),
+        ..Config::default()
+    };
     let mut filter = Filter::new(config).unwrap();
     let dt = 1.0 / cfg::LOOP_HZ as f32;
     let mut timer = dp.TIM2.counter_hz(&mut rcc);
@@ -81,7 +87,11 @@ fn main() -> ! {
         let acc = cfg::calibrate(&cfg::ACC_CAL, v3(a));
         let mag = cfg::calibrate(&cfg::MAG_CAL, v3(m));
         let gyr = v3(g).map(|x| x.to_radians());
-        let gyr = cfg::to_body(&[gyr[0] - cfg::GYRO_BIAS[0], gyr[1] - cfg::GYRO_BIAS[1], gyr[2] - cfg::GYRO_BIAS[2]]);
+        let gyr = cfg::to_body(&[
+            gyr[0] - cfg::GYRO_BIAS[0],
+            gyr[1] - cfg::GYRO_BIAS[1],
+            gyr[2] - cfg::GYRO_BIAS[2],
+        ]);
         let (acc, mag) = (cfg::to_body(&acc), cfg::to_body(&mag));
         if filter.update(gyr, acc, Some(mag), dt).is_err() {
             errors += 1;

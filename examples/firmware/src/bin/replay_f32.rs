@@ -3,4 +3,4 @@
 #![no_main]
 
 type Scalar = f32;
-include!("replay_common.rs");
+include!("../replay_main.rs");

@@ -3,4 +3,4 @@
 #![no_main]
 
 type Scalar = attitude::scalar::I8F24;
-include!("replay_common.rs");
+include!("../replay_main.rs");

@@ -1,4 +1,5 @@
-// Shared body of the replay binaries (included with `include!`, one scalar type per binary).
+// Shared body of the replay binaries (`src/bin/replay_*.rs` include it with `include!`, one scalar
+// type per binary); not a module of the library.
 use attitude_firmware::csv::LineReader;
 use attitude_firmware::filter::default_filter;
 use attitude_firmware::replay::{run, ReplayError};
