@@ -42,6 +42,11 @@ for t in "${targets[@]}"; do
     (cd "$fw" && cargo build --release --target "$t" --bin replay-f32 --bin replay-i8f24)
 done
 
+say "firmware crate: fmt and clippy"
+(cd "$fw" && cargo fmt --check)
+(cd "$fw" && cargo clippy --release --target thumbv7em-none-eabihf --features board --bin board -- -D warnings)
+(cd "$fw" && cargo clippy --release --target thumbv6m-none-eabi --bins --lib -- -D warnings)
+
 say "firmware crate unit tests (host)"
 (cd "$fw" && cargo test --lib)
 
