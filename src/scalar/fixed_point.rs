@@ -6,7 +6,7 @@
 //! (overflow checks on) or release builds. The elementary functions come from the integer kernels
 //! in `cordic`.
 
-use super::{cordic, series_x2_limit, Real};
+use super::{cordic, series_x2_limit, Real, SERIES_DENOMINATORS};
 use core::cmp::Ordering;
 use core::fmt;
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -277,6 +277,19 @@ macro_rules! fixed_real {
             const TWO: Self = Self::sat128(2i128 << F::U32);
             const SERIES_X2_LIMIT: Self =
                 Self::from_f64_const(series_x2_limit(1.0 / (1u128 << F::U32) as f64));
+            const SERIES_RECIPROCALS: [Self; 8] = {
+                let d = SERIES_DENOMINATORS;
+                [
+                    Self::from_f64_const(1.0 / d[0]),
+                    Self::from_f64_const(1.0 / d[1]),
+                    Self::from_f64_const(1.0 / d[2]),
+                    Self::from_f64_const(1.0 / d[3]),
+                    Self::from_f64_const(1.0 / d[4]),
+                    Self::from_f64_const(1.0 / d[5]),
+                    Self::from_f64_const(1.0 / d[6]),
+                    Self::from_f64_const(1.0 / d[7]),
+                ]
+            };
 
             #[inline]
             fn from_f64(x: f64) -> Self {
@@ -331,6 +344,20 @@ macro_rules! fixed_real {
                 let b = y.to_bits().unsigned_abs() as $uwide;
                 // a², b² < 2^(2n−2)·… ≤ 2^(2n): their sum fits the unsigned wide type.
                 Self::sat($sqrt(a * a + b * b) as $wide)
+            }
+            #[inline]
+            fn dot3_add(c: Self, a: [Self; 3], b: [Self; 3]) -> Self {
+                let f = F::U32;
+                if f < 2 {
+                    return c + a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+                }
+                // Exact products (2F fractional bits) pre-shifted by 2 so four terms cannot
+                // overflow the wide type; the 2 dropped bits are 2^(2−2F), far below one LSB.
+                let p = |x: Self, y: Self| (x.to_bits() as $wide * y.to_bits() as $wide) >> 2;
+                let acc = ((c.to_bits() as $wide) << (f - 2)) + p(a[0], b[0]) + p(a[1], b[1]) + p(a[2], b[2]);
+                let sh = f - 2;
+                let half: $wide = if sh > 0 { 1 << (sh - 1) } else { 0 };
+                Self::sat((acc + half) >> sh)
             }
             #[inline]
             fn hypot3(x: Self, y: Self, z: Self) -> Self {

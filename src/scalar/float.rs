@@ -1,7 +1,7 @@
 //! [`Real`] for `f64` and `f32`, through [`libm`] on every target (host and firmware compute the
 //! same bits; IEEE `sqrt` is correctly rounded everywhere).
 
-use super::{series_x2_limit, Real};
+use super::{series_x2_limit, Real, SERIES_DENOMINATORS};
 
 macro_rules! float_real {
     ($t:ty, $name:literal, $sqrt:path, $sincos:path, $atan2:path, $asin:path, $acos:path, $hypot:path) => {
@@ -15,6 +15,19 @@ macro_rules! float_real {
             const HALF: Self = 0.5;
             const TWO: Self = 2.0;
             const SERIES_X2_LIMIT: Self = series_x2_limit(<$t>::EPSILON as f64) as $t;
+            const SERIES_RECIPROCALS: [Self; 8] = {
+                let d = SERIES_DENOMINATORS;
+                [
+                    (1.0 / d[0]) as $t,
+                    (1.0 / d[1]) as $t,
+                    (1.0 / d[2]) as $t,
+                    (1.0 / d[3]) as $t,
+                    (1.0 / d[4]) as $t,
+                    (1.0 / d[5]) as $t,
+                    (1.0 / d[6]) as $t,
+                    (1.0 / d[7]) as $t,
+                ]
+            };
 
             #[inline]
             fn from_f64(x: f64) -> Self {
@@ -123,9 +136,15 @@ mod tests {
     fn float_fallbacks() {
         assert_eq!(Real::sqrt(-1.0f64), 0.0);
         assert_eq!(Real::asin(2.0f64), core::f64::consts::FRAC_PI_2);
-        assert_eq!(Real::acos(-3.0f32), core::f32::consts::PI);
-        assert_eq!(<f64 as Real>::hypot3(3e200, 4e200, 0.0), 5e200);
-        assert_eq!(<f32 as Real>::hypot3(3e-30, 4e-30, 0.0), 5e-30);
+        // clamped to acos(-1); libm acosf(-1) is 1 ulp below the nearest f32 to π
+        assert!((Real::acos(-3.0f32) - core::f32::consts::PI).abs() <= f32::EPSILON * 4.0);
+        // no overflow / underflow of the squares (one rounding of the scaled result)
+        assert!(
+            (<f64 as Real>::hypot3(3e200, 4e200, 0.0) / 5e200 - 1.0).abs() <= 2.0 * f64::EPSILON
+        );
+        assert!(
+            (<f32 as Real>::hypot3(3e-30, 4e-30, 0.0) / 5e-30 - 1.0).abs() <= 2.0 * f32::EPSILON
+        );
         assert!(!Real::is_valid(f64::NAN));
         assert!(<f32 as Real>::try_from_f64(1e300).is_none());
     }
