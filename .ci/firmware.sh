@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # CI for examples/firmware (called by .ci/run). Fails (non-zero) when any step fails.
 #
-# 1. installs what it needs: the Cortex-M rustup targets, QEMU unpacked into target/qemu and the
-#    instruction-counting plugin (tools/qemu/install.sh);
+# 1. installs what it needs: the Cortex-M rustup targets, nightly's rust-src (for the MIPS build),
+#    QEMU unpacked into target/qemu and the instruction-counting plugin (tools/qemu/install.sh);
 # 2. builds the board binary (NUCLEO-F411RE, feature `board`) and reports its flash/RAM, builds
-#    the replay binaries (f32, I8F24) for Cortex-M4F, M3 and M0, runs the firmware crate's host
-#    unit tests;
+#    the replay binaries (f32, I8F24) for Cortex-M4F, M3 and M0 (and, through replay.sh, for
+#    MIPS32 4KEc with nightly -Zbuild-std=core), runs the firmware crate's host unit tests;
 # 3. runs the host replay (`cargo run --release --example replay -- --scalar S`) and the QEMU
 #    replays on BROAD recordings and compares their outputs byte for byte;
 # 4. checks the instructions per filter update against examples/firmware/budgets.txt.
@@ -23,6 +23,12 @@ say() { printf '\n== firmware: %s (%ds)\n' "$*" "$(( $(date +%s) - t0 ))"; }
 say "rustup targets"
 targets=(thumbv7em-none-eabihf thumbv7m-none-eabi thumbv6m-none-eabi)
 rustup target add "${targets[@]}"
+
+say "nightly toolchain with rust-src (mipsel-unknown-none is tier 3: core is built from source)"
+if ! rustup toolchain list | grep -q '^nightly'; then
+    rustup toolchain install nightly --profile minimal
+fi
+rustup component add rust-src --toolchain nightly
 
 say "QEMU and the instruction-count plugin"
 export ATTITUDE_QEMU_DIR="$repo/target/qemu"
@@ -64,11 +70,11 @@ if [ "${FIRMWARE_QUICK:-0}" != 1 ] && [ -d "$broad" ]; then
     t29="$broad/29_disturbed_stationary_magnet_B.csv.gz"
     # cpu scalar tag recording: every combination on trial 02, the headline ones on 16 and 29.
     runs+=("m4f f32 02 $t02" "m4f i8f24 02 $t02" "m3 f32 02 $t02" "m3 i8f24 02 $t02"
-           "m0 f32 02 $t02" "m0 i8f24 02 $t02"
+           "m0 f32 02 $t02" "m0 i8f24 02 $t02" "mips f32 02 $t02" "mips i8f24 02 $t02"
            "m4f f32 16 $t16" "m0 i8f24 16 $t16" "m4f f32 29 $t29" "m0 i8f24 29 $t29")
 else
     echo "note: $broad not found (or FIRMWARE_QUICK=1): using the shipped excerpt only"
-    for c in "m4f f32" "m4f i8f24" "m3 f32" "m3 i8f24" "m0 f32" "m0 i8f24"; do
+    for c in "m4f f32" "m4f i8f24" "m3 f32" "m3 i8f24" "m0 f32" "m0 i8f24" "mips f32" "mips i8f24"; do
         runs+=("$c ex $excerpt")
     done
 fi

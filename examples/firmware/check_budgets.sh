@@ -13,7 +13,7 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 budgets="$here/budgets.txt"
 [ $# -ge 1 ] || { echo "usage: $0 COUNT_FILE..." >&2; exit 2; }
 
-cpu_of() { case "$1" in netduinoplus2) echo m4f ;; lm3s6965evb) echo m3 ;; microbit) echo m0 ;; *) echo "?" ;; esac; }
+cpu_of() { case "$1" in netduinoplus2) echo m4f ;; lm3s6965evb) echo m3 ;; microbit) echo m0 ;; malta) echo mips ;; *) echo "?" ;; esac; }
 field() { tr ' ' '\n' < "$1" | awk -F= -v k="$2" '$1 == k { print $2 }'; }
 
 fail=0; checked=0

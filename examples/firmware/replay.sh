@@ -7,14 +7,15 @@
 # OUT: receives `t,qw,qx,qy,qz`, byte for byte what the host replay writes for the same scalar.
 # --scalar: f32 (default) or i8f24.
 # --cpu: m4f (default for f32; QEMU netduinoplus2, STM32F405, the F411RE's memory map), m3
-#        (lm3s6965evb), m0 (microbit; default for i8f24).
+#        (lm3s6965evb), m0 (microbit; default for i8f24), mips (malta with a 4KEc CPU, the
+#        PIC32's MIPS32 M4K class; needs the nightly toolchain with rust-src: -Zbuild-std=core).
 # --count FILE: also count instructions per filter update with tools/qemu's TCG plugin and write
 #        its summary line to FILE.
 # Builds the firmware (cargo, release) and installs QEMU locally (tools/qemu/install.sh) if needed.
 # Exit status: 0 on success, non-zero if the build, the emulator or the replay failed.
 set -euo pipefail
 
-usage() { sed -n '2,16p' "$0" >&2; exit 2; }
+usage() { sed -n '2,18p' "$0" >&2; exit 2; }
 [ $# -ge 2 ] || usage
 recording="$1"; out="$2"; shift 2
 scalar=f32; cpu=""; count=""
@@ -32,6 +33,7 @@ case "$cpu" in
     m4f) target=thumbv7em-none-eabihf; machine=netduinoplus2 ;;
     m3)  target=thumbv7m-none-eabi;    machine=lm3s6965evb ;;
     m0)  target=thumbv6m-none-eabi;    machine=microbit ;;
+    mips) target=mipsel-unknown-none;  machine=malta ;;
     *) echo "replay.sh: unknown cpu '$cpu'" >&2; exit 2 ;;
 esac
 [ -f "$recording" ] || { echo "replay.sh: no such file: $recording" >&2; exit 2; }
@@ -41,10 +43,21 @@ repo="$(cd "$here/../.." && pwd)"
 qemu_dir="${ATTITUDE_QEMU_DIR:-$repo/target/qemu}"
 
 # Build (cargo does nothing when up to date) and install QEMU (idempotent).
-rustup target list --installed 2>/dev/null | grep -qx "$target" || rustup target add "$target" >&2
-(cd "$here" && cargo build --quiet --release --target "$target" --bin "replay-$scalar")
+if [ "$cpu" = mips ]; then
+    # Tier 3 target: no prebuilt core; nightly builds it from rust-src.
+    (cd "$here" && cargo +nightly build --quiet --release --target "$target" \
+        -Zbuild-std=core -Zbuild-std-features=compiler-builtins-mem --bin "replay-$scalar")
+    qemu="$qemu_dir/bin/qemu-system-mipsel"
+    # Malta's PCI VGA and NIC want option ROMs that are not unpacked: leave them out.
+    machine_args=(-M malta -cpu 4KEc -vga none -nic none)
+else
+    rustup target list --installed 2>/dev/null | grep -qx "$target" || rustup target add "$target" >&2
+    (cd "$here" && cargo build --quiet --release --target "$target" --bin "replay-$scalar")
+    qemu="$qemu_dir/bin/qemu-system-arm"
+    machine_args=(-M "$machine")
+fi
 elf="$here/target/$target/release/replay-$scalar"
-if [ ! -x "$qemu_dir/bin/qemu-system-arm" ] || { [ -n "$count" ] && [ ! -f "$qemu_dir/lib/libinsn_count.so" ]; }; then
+if [ ! -x "$qemu" ] || { [ -n "$count" ] && [ ! -f "$qemu_dir/lib/libinsn_count.so" ]; }; then
     "$repo/tools/qemu/install.sh" "$qemu_dir" >&2
 fi
 
@@ -65,7 +78,7 @@ if [ -n "$count" ]; then
 fi
 
 status=0
-(cd "$work" && timeout 1800 "$qemu_dir/bin/qemu-system-arm" -M "$machine" -nographic \
+(cd "$work" && timeout 1800 "$qemu" "${machine_args[@]}" -nographic \
     -monitor none -serial none -semihosting-config enable=on,target=native \
     "${plugin[@]}" -kernel "$elf") || status=$?
 if [ "$status" -ne 0 ]; then

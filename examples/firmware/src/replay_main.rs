@@ -3,7 +3,7 @@
 use attitude_firmware::csv::LineReader;
 use attitude_firmware::filter::default_filter;
 use attitude_firmware::replay::{run, ReplayError};
-use attitude_firmware::semihost::{eprint, exit, BufWriter, File};
+use attitude_firmware::host::{eprint, exit, BufWriter, File};
 
 /// Input and output, relative to QEMU's working directory (replay.sh sets it up).
 const INPUT: &str = "input.csv";
@@ -19,7 +19,7 @@ fn replay() -> bool {
         return false;
     };
     let mut reader: LineReader<File, 4096> = LineReader::new(inp);
-    let mut out: BufWriter<2048> = BufWriter::new(outf);
+    let mut out: BufWriter<File, 2048> = BufWriter::new(outf);
     let Ok(mut filter) = default_filter::<Scalar>() else {
         eprint(format_args!("replay: invalid filter configuration\n"));
         return false;
@@ -51,7 +51,15 @@ fn replay() -> bool {
     }
 }
 
+#[cfg(target_arch = "arm")]
 #[cortex_m_rt::entry]
 fn main() -> ! {
+    exit(replay())
+}
+
+/// Entered from the MIPS start-up code (`uhi.rs`).
+#[cfg(target_arch = "mips")]
+#[no_mangle]
+pub extern "C" fn attitude_mips_main() -> ! {
     exit(replay())
 }

@@ -3,6 +3,8 @@
 //! The only `unsafe` of the replay: each call hands QEMU a pointer to a parameter block that
 //! lives for the duration of the call. Paths are relative to QEMU's working directory.
 
+pub use crate::bufwriter::BufWriter;
+use crate::bufwriter::WriteAll;
 use crate::csv::{ByteSource, CsvError};
 use cortex_m_semihosting::syscall;
 
@@ -45,8 +47,10 @@ impl File {
     pub fn create(path: &str) -> Option<File> {
         File::open(path.as_bytes(), MODE_WB)
     }
-    /// Writes all of `data`; false on error.
-    pub fn write_all(&mut self, data: &[u8]) -> bool {
+}
+
+impl WriteAll for File {
+    fn write_all(&mut self, data: &[u8]) -> bool {
         if data.is_empty() {
             return true;
         }
@@ -76,50 +80,6 @@ impl ByteSource for File {
             return Err(CsvError::Io);
         }
         Ok(buf.len() - left)
-    }
-}
-
-/// A buffered writer over a host file, as a `core::fmt::Write`.
-pub struct BufWriter<const N: usize> {
-    file: File,
-    buf: [u8; N],
-    len: usize,
-    failed: bool,
-}
-
-impl<const N: usize> BufWriter<N> {
-    /// Wraps `file`.
-    pub fn new(file: File) -> Self {
-        BufWriter {
-            file,
-            buf: [0; N],
-            len: 0,
-            failed: false,
-        }
-    }
-    /// Writes out the buffer; false if any write failed so far.
-    pub fn flush(&mut self) -> bool {
-        if !self.file.write_all(&self.buf[..self.len]) {
-            self.failed = true;
-        }
-        self.len = 0;
-        !self.failed
-    }
-}
-
-impl<const N: usize> core::fmt::Write for BufWriter<N> {
-    fn write_str(&mut self, s: &str) -> core::fmt::Result {
-        let mut b = s.as_bytes();
-        while !b.is_empty() {
-            if self.len == N && !self.flush() {
-                return Err(core::fmt::Error);
-            }
-            let n = (N - self.len).min(b.len());
-            self.buf[self.len..self.len + n].copy_from_slice(&b[..n]);
-            self.len += n;
-            b = &b[n..];
-        }
-        Ok(())
     }
 }
 
