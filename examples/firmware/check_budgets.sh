@@ -6,7 +6,8 @@
 # Each COUNT_FILE is what `replay.sh --count FILE` writes (one line: target=… machine=…
 # scalar=… net_mean=… max=…). For every budget line whose cpu and scalar match a count file
 # (and whose recording tag matches the file name, `*-<tag>.count`), the measured mean and the
-# measured maximum instructions per filter update must not exceed the budget: exit 1 otherwise.
+# measured maximum instructions per filter update must not exceed the budget: exit 1 otherwise,
+# and also when a count file has no budget line.
 # Also prints the issue's targets and whether they are met (information, not a failure).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -25,7 +26,9 @@ for f in "$@"; do
     max_net=$((max - overhead))
     line="$(awk -v c="$cpu" -v s="$scalar" -v t="$tag" '!/^#/ && NF >= 5 && $1 == c && $2 == s && $3 == t' "$budgets")"
     if [ -z "$line" ]; then
-        printf '%-4s %-6s %-4s mean %9.1f max %7d  (no budget)\n' "$cpu" "$scalar" "$tag" "$mean" "$max_net"
+        printf '%-4s %-6s %-4s mean %9.1f max %7d  NO BUDGET (add a line to %s)\n' \
+            "$cpu" "$scalar" "$tag" "$mean" "$max_net" "$budgets"
+        fail=1
         continue
     fi
     read -r _ _ _ bmean bmax target <<<"$line"
