@@ -94,10 +94,24 @@ macro_rules! fixed_real {
                 if x != x {
                     return Self::from_bits(0);
                 }
+                // Scaling by 2^F is exact (only overflow to ±∞ can happen, and `as` saturates).
                 let scaled = x * (1u128 << F::U32) as f64;
-                let r = if scaled >= 0.0 { scaled + 0.5 } else { scaled - 0.5 };
-                // `as` saturates for out-of-range floats.
-                Self::sat128(r as i128)
+                // Round half away from zero on the exact fraction: `scaled ± 0.5` would round
+                // twice (wrong for 0.49999999999999994 and for odd integers ≥ 2^52).
+                let t = scaled as i128;
+                let r = if scaled < 4_503_599_627_370_496.0 && scaled > -4_503_599_627_370_496.0 {
+                    let f = scaled - t as f64; // exact for |scaled| < 2^52
+                    if f >= 0.5 {
+                        t + 1
+                    } else if f <= -0.5 {
+                        t - 1
+                    } else {
+                        t
+                    }
+                } else {
+                    t // already an integer (or saturated)
+                };
+                Self::sat128(r)
             }
             /// Is the value on a rail (the result of saturation)?
             #[inline]
