@@ -67,11 +67,18 @@ impl<T: Real> Euler<T> {
 
     /// Extracts the angles from a DCM, never producing NaN:
     /// `ψ = atan2(R12, R11)`, `θ = atan2(−R13, hypot(R11, R12))` (no `asin` of an element that
-    /// drift can push past 1), `φ = atan2(R23, R33)`.
+    /// drift can push past 1), and roll from the rotation that remains once yaw is removed,
+    /// `C1(φ)C2(θ) = R C3(ψ)ᵀ`: `φ = atan2(R31 sin ψ − R32 cos ψ, R22 cos ψ − R21 sin ψ)`.
+    ///
+    /// Away from the gimbal lock this equals `atan2(R23, R33)`. Near it (`cos θ` a few units of
+    /// the resolution) `ψ` is poorly determined, but this roll formula uses only full-size
+    /// elements and absorbs the error of `ψ`, so the angles still reproduce `R` to a few units
+    /// of the resolution (with `atan2(R23, R33)`, fixed point lost up to 0.04 rad there).
     ///
     /// **Gimbal lock.** When `hypot(R11, R12) ≤ 4ε` (θ within about `4ε` of ±90°), only `φ ∓ ψ` is
-    /// defined; this function then sets `ψ = 0` and puts the whole rotation into roll:
-    /// `φ = atan2(R21, R22)` at θ = +90°, `φ = atan2(−R21, R22)` at θ = −90°.
+    /// defined; this function then sets `ψ = 0` and puts the whole rotation into roll, which the
+    /// formula above reduces to: `φ = atan2(R21, R22)` at θ = +90°, `φ = atan2(−R21, R22)` at
+    /// θ = −90°.
     ///
     /// # Errors
     /// [`Error::NonFinite`] when an element is not finite (or saturated).
@@ -90,24 +97,16 @@ impl<T: Real> Euler<T> {
         let ch = r11.hypot(r12);
         let pitch = (-r13).atan2(ch);
         let lock = T::EPSILON * T::from_i32(4);
-        if ch <= lock {
-            let (r21, r22) = (r[(1, 0)], r[(1, 1)]);
-            let roll = if r13 < T::zero() {
-                r21.atan2(r22)
-            } else {
-                (-r21).atan2(r22)
-            };
-            return Ok(Euler {
-                yaw: T::zero(),
-                pitch,
-                roll,
-            });
-        }
-        Ok(Euler {
-            yaw: r12.atan2(r11),
-            pitch,
-            roll: r[(1, 2)].atan2(r[(2, 2)]),
-        })
+        let yaw = if ch <= lock {
+            T::zero()
+        } else {
+            r12.atan2(r11)
+        };
+        let (s, c) = yaw.sin_cos();
+        let (r21, r22) = (r[(1, 0)], r[(1, 1)]);
+        let (r31, r32) = (r[(2, 0)], r[(2, 1)]);
+        let roll = (r31 * s - r32 * c).atan2(r22 * c - r21 * s);
+        Ok(Euler { yaw, pitch, roll })
     }
 
     /// The angles in degrees as `f64` (for reports).

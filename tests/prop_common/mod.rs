@@ -239,12 +239,18 @@ pub fn check_hypot<T: Raw>(a: i128, b: i128, c: i128) -> R {
             if n >= m * m - m && !got.is_valid() {
                 return Ok(());
             }
-            return Err(format!("{} {name}: rail below the range (n = {n})", T::NAME));
+            return Err(format!(
+                "{} {name}: rail below the range (n = {n})",
+                T::NAME
+            ));
         }
         if is_rounded_sqrt(g as u128, n) && got.is_valid() {
             Ok(())
         } else {
-            Err(format!("{} {name}: raw {g} is not round(sqrt({n}))", T::NAME))
+            Err(format!(
+                "{} {name}: raw {g} is not round(sqrt({n}))",
+                T::NAME
+            ))
         }
     };
     let (x, y, z) = (T::of(a), T::of(b), T::of(c));
