@@ -103,11 +103,11 @@ trait Bounds: Real {
 const FLOAT_K: K = K {
     rexp: 16.0,      // measured 8.5 (f64), 7.0 (f32)
     euler: 8.0,      // measured 3.4
-    quat: 32.0,      // measured 15.3: ‖q‖ ≥ 0.1 amplifies the norm's rounding up to 10×
+    quat: 40.0,      // measured 17.2: norm ≤ 2ε off, the DCM's 1 − 2(y² + z²) quadruples it
     ortho: 8.0,      // measured 3.3
     premerlani: 8.0, // measured 2.2
     euler_rt: 4.0,   // measured 1.06
-    dcm_rt: 8.0,     // measured 3.6
+    dcm_rt: 10.0,    // measured 4.5
     angle: 8.0,      // measured 4.0
 };
 impl Bounds for f64 {
@@ -118,14 +118,13 @@ impl Bounds for f32 {
 }
 // Fixed point: each product rounds to ½ LSB, sin_cos ≤ 2 LSB, so elements carry a few LSB.
 const FIXED_K: K = K {
-    rexp: 32.0,  // measured 16.3 (I8F24): 9 sums of 3 rounded products + 2-LSB trig
-    euler: 16.0, // measured 6.5
-    quat: 128.0, // measured 62: the norm is rounded to ½ LSB *absolute*, ≤ 5 LSB relative
-    // for ‖q‖ ≥ 0.1, and the DCM quadruples it
+    rexp: 32.0,       // measured 16.3 (I8F24): 9 sums of 3 rounded products + 2-LSB trig
+    euler: 16.0,      // measured 6.5
+    quat: 40.0,       // measured 19.1 (62 before `normalized` divided by the largest component)
     ortho: 16.0,      // measured 5.7
     premerlani: 16.0, // measured 5.1
     euler_rt: 4.0,    // measured 1.5
-    dcm_rt: 16.0,     // measured 8.1 (after the from_dcm roll fix; 1.2e7 before it)
+    dcm_rt: 16.0,     // measured 7.9 (after the from_dcm roll fix; 1.2e7 before it)
     angle: 16.0,      // measured 6.5
 };
 macro_rules! fixed_bounds {

@@ -65,17 +65,20 @@ impl<T: Real> Quaternion<T> {
         if a.iter().any(|c| !c.is_valid()) {
             return Err(Error::NonFinite);
         }
-        let n = self.norm();
+        // Divide by the largest magnitude first: in fixed point a small quaternion's norm,
+        // rounded to ½ LSB absolute, would otherwise carry a large *relative* error into the
+        // result (measured 128 LSB off unit norm for a norm of ~0.004 in I4F28).
+        let m = a.iter().fold(T::zero(), |m, c| m.max(c.abs()));
+        if !(m > T::zero()) {
+            return Err(Error::ZeroVector);
+        }
+        let s = Quaternion::new(self.w / m, self.x / m, self.y / m, self.z / m);
+        let n = s.norm();
         if !(n > T::zero()) {
             return Err(Error::ZeroVector);
         }
         let n = if self.w < T::zero() { -n } else { n };
-        Ok(Quaternion::new(
-            self.w / n,
-            self.x / n,
-            self.y / n,
-            self.z / n,
-        ))
+        Ok(Quaternion::new(s.w / n, s.x / n, s.y / n, s.z / n))
     }
 
     /// Rotates a vector, `q v q*` (body → NED for this crate's quaternions).
