@@ -48,6 +48,7 @@
 
 pub mod error;
 pub mod integrate;
+pub mod precision;
 pub mod scalar;
 pub mod sim;
 pub mod so3;
