@@ -1,11 +1,13 @@
 //! Property tests over **raw bit patterns** for every fixed-point kernel and arithmetic operator
-//! (issues #2 and #5): `+ − * / neg abs sqrt sin_cos atan2 asin acos hypot hypot3 from_f64` for
+//! (issues #2 and #5): `+ − * / neg abs sqrt sin_cos atan2 asin acos hypot hypot3 from_f64
+//! dot3_add` for
 //! I8F24, I16F16, I4F28 (`Fx32`) and I16F48, I32F32 (`Fx64`).
 //!
 //! The test profile has overflow checks on (`[profile.test]` in Cargo.toml), so "no panic" is
 //! checked by every case. The oracles live in `tests/prop_common/mod.rs` (shared with the fuzz
 //! target `fixed_kernels`):
-//! * arithmetic, `sqrt`, `hypot`, `hypot3`, `from_f64`: the exact result in `i128`, rounded to
+//! * arithmetic, `sqrt`, `hypot`, `hypot3`, `from_f64`, `dot3_add` (to ½ LSB + 3·2^-2F, its
+//!   documented single rounding): the exact result in `i128`, rounded to
 //!   nearest and saturated, must be returned bit for bit (½ LSB), and `is_valid()` is false
 //!   exactly on the rails;
 //! * `sin cos atan2 asin acos`: within 2 LSB (32-bit formats) / 16 LSB (64-bit formats) of `f64`

@@ -6,7 +6,7 @@
 //! rails), and returns `Err(description)` instead of panicking, so the driver decides how to fail.
 //!
 //! References:
-//! * `+ − neg abs * / sqrt hypot hypot3 from_f64`: **exact** integer arithmetic in `i128`/`u128`
+//! * `+ − neg abs * / sqrt hypot hypot3 from_f64 dot3_add`: **exact** integer arithmetic in `i128`/`u128`
 //!   (the true result, rounded and saturated); the kernels promise round-to-nearest, so the
 //!   bound is ½ LSB, and a result is on a rail (`!is_valid()`) exactly when the true value is at
 //!   or beyond the range.
@@ -403,6 +403,87 @@ pub fn check_asin_acos<T: Raw>(a: i128) -> R {
     within::<T>("acos", lsb_err(x.acos(), v.acos(), 0.0), &[a])
 }
 
+/// A 2-limb integer `hi·2^64 + lo` (`0 ≤ lo < 2^64`) for exact sums of `i128` products.
+#[derive(Clone, Copy)]
+struct Wide {
+    hi: i128,
+    lo: i128,
+}
+impl Wide {
+    fn of(v: i128) -> Self {
+        Wide {
+            hi: v >> 64,
+            lo: v & ((1i128 << 64) - 1),
+        }
+    }
+    fn add(self, o: Wide) -> Self {
+        let lo = self.lo + o.lo;
+        Wide {
+            hi: self.hi + o.hi + (lo >> 64),
+            lo: lo & ((1i128 << 64) - 1),
+        }
+    }
+    fn neg(self) -> Self {
+        // −(hi·2^64 + lo) = (−hi − 1)·2^64 + (2^64 − lo)
+        if self.lo == 0 {
+            Wide { hi: -self.hi, lo: 0 }
+        } else {
+            Wide {
+                hi: -self.hi - 1,
+                lo: (1i128 << 64) - self.lo,
+            }
+        }
+    }
+    /// The value, if it fits `i128`.
+    fn get(self) -> Option<i128> {
+        if self.hi >= -(1i128 << 62) && self.hi < (1i128 << 62) {
+            Some((self.hi << 64) + self.lo)
+        } else {
+            None
+        }
+    }
+}
+
+/// `dot3_add(c, a, b) = c + a·b` with one rounding: against the exact `S = c·2^F + Σ aᵢbᵢ`
+/// (2F fractional bits, summed without overflow in two limbs), the result `q` satisfies
+/// `|q·2^F − S| ≤ 2^(F−1) + 3` (round to nearest; the kernel drops 2 bits of each product
+/// first, at most 3 units of `2^-2F`), one-sided on a rail, and `is_valid()` only off the rails.
+pub fn check_dot3_add<T: Raw>(c: i128, a: [i128; 3], b: [i128; 3]) -> R {
+    let q = T::dot3_add(
+        T::of(c),
+        [T::of(a[0]), T::of(a[1]), T::of(a[2])],
+        [T::of(b[0]), T::of(b[1]), T::of(b[2])],
+    );
+    let f = T::F;
+    let mut s = Wide::of(c << f);
+    for i in 0..3 {
+        s = s.add(Wide::of(a[i] * b[i]));
+    }
+    let d = Wide::of(q.raw() << f).add(s.neg()); // q·2^F − S
+    let tol = if f == 0 { 0 } else { (1i128 << (f - 1)) + 3 };
+    let ok = match d.get() {
+        Some(d) if d.abs() <= tol => !is_rail::<T>(q.raw()) || !q.is_valid(),
+        // on a rail the exact value may be anywhere beyond it
+        Some(d) if q.raw() == T::max_raw() => d < 0 && !q.is_valid(),
+        Some(d) if q.raw() == T::min_raw() => d > 0 && !q.is_valid(),
+        None => (q.raw() == T::max_raw() && d.hi < 0) || (q.raw() == T::min_raw() && d.hi >= 0),
+        _ => false,
+    };
+    if ok && (is_rail::<T>(q.raw()) != !q.is_valid()) {
+        return Err(format!("{} dot3_add: rail/is_valid mismatch", T::NAME));
+    }
+    if ok {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} dot3_add({c}, {a:?}, {b:?}) = raw {} (q·2^F − S = {:?})",
+            T::NAME,
+            q.raw(),
+            d.get()
+        ))
+    }
+}
+
 /// Every check on one set of raw patterns.
 pub fn check_all<T: Raw>(a: i64, b: i64, c: i64, f: f64) -> R {
     let (a, b, c) = (T::wrap(a), T::wrap(b), T::wrap(c));
@@ -415,6 +496,8 @@ pub fn check_all<T: Raw>(a: i64, b: i64, c: i64, f: f64) -> R {
     check_atan2::<T>(a, b)?;
     check_asin_acos::<T>(a)?;
     check_from_f64::<T>(f)?;
+    check_dot3_add::<T>(c, [a, b, c], [b, c, a])?;
+    check_dot3_add::<T>(a, [b, sat::<T>(-a), c], [c >> 3, b, a >> 7])?;
     // a raw pattern read back as f64 and converted again is the same value (exact round trip for
     // formats with ≤ 53 significant bits; I16F48/I32F32 values above 2^5/2^21 lose low bits)
     let x = T::of(a);
