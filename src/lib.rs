@@ -47,11 +47,14 @@
 //!   `#![no_std]` and has no `unsafe`.
 
 pub mod error;
+pub mod filter;
 pub mod integrate;
 pub mod precision;
+pub mod report;
 pub mod scalar;
 pub mod sim;
 pub mod so3;
+pub mod wahba;
 
 pub use error::Error;
 pub use scalar::Real;
