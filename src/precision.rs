@@ -38,12 +38,15 @@
 //! );
 //! let r = rows[1].unwrap();
 //! assert_eq!(r.steps, 1000);
-//! assert!(r.valid && r.orthonormality < 1e-5 && r.attitude_error < 1e-4);
+//! // without renormalisation I8F24 drifts by about 1.3 LSB (6e-8) per step
+//! assert!(r.valid && r.orthonormality < 2e-4 && r.attitude_error < 1e-4);
 //! ```
 
 use crate::integrate::{Exponential, Integrator, Propagator, RenormPolicy};
 use crate::sim::{CourseTrajectory, Rng};
-use crate::so3::{determinant, orthonormality_error, rexp, rotation_angle_between, Matrix3, Vector3};
+use crate::so3::{
+    determinant, orthonormality_error, rexp, rotation_angle_between, Matrix3, Vector3,
+};
 use crate::Real;
 
 /// The constant rate of the course's open-loop oracle: `ω = (10, −20, 30) °/s`, in rad/s.
@@ -157,7 +160,12 @@ fn to_f64<T: Real>(m: &Matrix3<T>) -> Matrix3<f64> {
     m.map(|e| e.to_f64())
 }
 
-fn rate_at(input: &RateInput<'_>, rng: &mut Rng, traj: &Option<CourseTrajectory>, k: u64) -> [f64; 3] {
+fn rate_at(
+    input: &RateInput<'_>,
+    rng: &mut Rng,
+    traj: &Option<CourseTrajectory>,
+    k: u64,
+) -> [f64; 3] {
     match input {
         RateInput::Constant(w) => *w,
         RateInput::Random { max_rate, .. } => [
@@ -230,15 +238,18 @@ pub fn drift_table<T: Real, I: Integrator>(
             Some(p) => rotation_angle_between(&p, &truth),
             None => core::f64::consts::PI,
         };
-        let f64_error = match (nearest_rotation_f64(&r), nearest_rotation_f64(reference.dcm())) {
+        let f64_error = match (
+            nearest_rotation_f64(&r),
+            nearest_rotation_f64(reference.dcm()),
+        ) {
             (Some(a), Some(b)) => rotation_angle_between(&a, &b),
             _ => core::f64::consts::PI,
         };
         let closed_form_orthonormality = match input {
             RateInput::Constant(w) if I::NAME == "forward" && policy.every == 0 => {
                 // θ of the increment the type actually applies: v = ω·Δt rounded in T
-                let v = Vector3::new(T::from_f64(w[0]), T::from_f64(w[1]), T::from_f64(w[2]))
-                    * dt_t;
+                let v =
+                    Vector3::new(T::from_f64(w[0]), T::from_f64(w[1]), T::from_f64(w[2])) * dt_t;
                 let th2: f64 = v.iter().map(|c| c.to_f64() * c.to_f64()).sum();
                 Some(core::f64::consts::SQRT_2 * (libm::pow(1.0 + th2, k as f64) - 1.0))
             }

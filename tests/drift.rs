@@ -67,7 +67,10 @@ fn policies() -> [(&'static str, RenormPolicy); 3] {
             "premerlani/10",
             RenormPolicy::every(10, RenormMethod::PremerlaniBizard),
         ),
-        ("orthogonal/10", RenormPolicy::every(10, RenormMethod::Orthogonal)),
+        (
+            "orthogonal/10",
+            RenormPolicy::every(10, RenormMethod::Orthogonal),
+        ),
     ]
 }
 
@@ -162,7 +165,10 @@ fn check_rows<T: Real, I: Integrator>(
         for x in [r.orthonormality, r.attitude_error, r.f64_error] {
             assert!(!x.is_nan(), "NaN in {what}");
         }
-        assert!(r.attitude_error <= PI + 1e-12 && r.f64_error <= PI + 1e-12, "{what}");
+        assert!(
+            r.attitude_error <= PI + 1e-12 && r.f64_error <= PI + 1e-12,
+            "{what}"
+        );
         if !r.valid {
             // Only an unrenormalised forward run may stop (its matrix grows without bound):
             // the largest singular value grows by ≤ √(1 + θ_max²) per step, so no element can

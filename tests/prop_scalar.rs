@@ -6,7 +6,7 @@
 //! The test profile has overflow checks on (`[profile.test]` in Cargo.toml), so "no panic" is
 //! checked by every case. The oracles live in `tests/prop_common/mod.rs` (shared with the fuzz
 //! target `fixed_kernels`):
-//! * arithmetic, `sqrt`, `hypot`, `hypot3`, `from_f64`, `dot3_add` (to ½ LSB + 3·2^-2F, its
+//! * arithmetic, `sqrt`, `hypot`, `hypot3`, `from_f64`, `dot3_add` (to ½ LSB + 9·2^-2F, its
 //!   documented single rounding): the exact result in `i128`, rounded to
 //!   nearest and saturated, must be returned bit for bit (½ LSB), and `is_valid()` is false
 //!   exactly on the rails;

@@ -426,7 +426,10 @@ impl Wide {
     fn neg(self) -> Self {
         // −(hi·2^64 + lo) = (−hi − 1)·2^64 + (2^64 − lo)
         if self.lo == 0 {
-            Wide { hi: -self.hi, lo: 0 }
+            Wide {
+                hi: -self.hi,
+                lo: 0,
+            }
         } else {
             Wide {
                 hi: -self.hi - 1,
@@ -446,8 +449,10 @@ impl Wide {
 
 /// `dot3_add(c, a, b) = c + a·b` with one rounding: against the exact `S = c·2^F + Σ aᵢbᵢ`
 /// (2F fractional bits, summed without overflow in two limbs), the result `q` satisfies
-/// `|q·2^F − S| ≤ 2^(F−1) + 3` (round to nearest; the kernel drops 2 bits of each product
-/// first, at most 3 units of `2^-2F`), one-sided on a rail, and `is_valid()` only off the rails.
+/// `|q·2^F − S| ≤ 2^(F−1) + 9` (round to nearest; the kernel floors each product to a multiple
+/// of 4 units of `2^-2F` first, dropping up to 3 units each, so within 9·2^-2F of a tie it may
+/// round the other way: found by this oracle, and within the kernel's documented "far below one
+/// LSB"), one-sided on a rail, and `is_valid()` only off the rails.
 pub fn check_dot3_add<T: Raw>(c: i128, a: [i128; 3], b: [i128; 3]) -> R {
     let q = T::dot3_add(
         T::of(c),
@@ -460,7 +465,7 @@ pub fn check_dot3_add<T: Raw>(c: i128, a: [i128; 3], b: [i128; 3]) -> R {
         s = s.add(Wide::of(a[i] * b[i]));
     }
     let d = Wide::of(q.raw() << f).add(s.neg()); // q·2^F − S
-    let tol = if f == 0 { 0 } else { (1i128 << (f - 1)) + 3 };
+    let tol = if f == 0 { 0 } else { (1i128 << (f - 1)) + 9 };
     let ok = match d.get() {
         Some(d) if d.abs() <= tol => !is_rail::<T>(q.raw()) || !q.is_valid(),
         // on a rail the exact value may be anywhere beyond it
@@ -469,7 +474,7 @@ pub fn check_dot3_add<T: Raw>(c: i128, a: [i128; 3], b: [i128; 3]) -> R {
         None => (q.raw() == T::max_raw() && d.hi < 0) || (q.raw() == T::min_raw() && d.hi >= 0),
         _ => false,
     };
-    if ok && (is_rail::<T>(q.raw()) != !q.is_valid()) {
+    if ok && (is_rail::<T>(q.raw()) == q.is_valid()) {
         return Err(format!("{} dot3_add: rail/is_valid mismatch", T::NAME));
     }
     if ok {
