@@ -15,10 +15,9 @@
 //!   manoeuvres per 3330-sample cycle, repeated (two axes at 51.4 °/s: θ ≤ 0.0254).
 //!
 //! Every bound is `bound(...)` below, each term with its reason. `ε` is the type's resolution
-//! (`Real::EPSILON_F64`). The constants were set from the measured table (see the report in
-//! the module docs of `attitude::precision` and the lead's README) with a margin of at least 2×
-//! on the worst measured case in the fixed-point formats; for floats the N-linear terms are
-//! conservative (their rounding errors mostly add like √N).
+//! (`Real::EPSILON_F64`). The constants were set from the measured table (printed by the long
+//! run) with a margin of at least 2× on the worst measured case in the fixed-point formats; for
+//! floats the N-linear terms are conservative (their rounding errors mostly add like √N).
 
 use attitude::integrate::{Exponential, ForwardEuler, Integrator, RenormMethod, RenormPolicy};
 use attitude::precision::{drift_table, DriftRow, RateInput, COURSE_CONSTANT_RATE};

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# A reduced test set under Miri (nightly): the fixed-point kernels and arithmetic on raw bit
+# patterns (tests/prop_scalar.rs, few proptest cases) and the library's unit tests. The crate has
+# no `unsafe`; Miri checks the dependencies' unsafe code on these paths (nalgebra, fixed) and
+# catches arithmetic overflow as UB-free panics with exact semantics.
+#
+# Not covered: anything that runs the f32/f64 `Real` implementation, because `libm` evaluates
+# `sqrt` with inline assembly on x86-64, which Miri does not support (the float unit tests are
+# skipped for that reason). Needs `rustup component add miri rust-src --toolchain nightly`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+start=$(date +%s)
+if ! cargo +nightly miri --version >/dev/null 2>&1; then
+    echo "=== installing miri"
+    rustup component add miri rust-src --toolchain nightly
+fi
+cargo +nightly miri setup
+# isolation off: proptest reads PROPTEST_CASES and its regression files
+export MIRIFLAGS="${MIRIFLAGS:--Zmiri-disable-isolation}"
+export PROPTEST_CASES="${PROPTEST_CASES:-4}"
+echo "=== miri: fixed-point kernels on raw bit patterns (PROPTEST_CASES=$PROPTEST_CASES)"
+cargo +nightly miri test --test prop_scalar -- --skip edge_pairs_all_formats
+echo "=== miri: library unit tests (float ones skipped: libm uses inline asm)"
+cargo +nightly miri test --lib -- --skip scalar::float
+echo "miri.sh passed in $(( $(date +%s) - start )) s"
