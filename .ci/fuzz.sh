@@ -11,8 +11,8 @@ secs="${FUZZ_SECONDS:-30}"
 start=$(date +%s)
 
 if ! cargo +nightly --version >/dev/null 2>&1; then
-    echo "fuzz.sh: the nightly toolchain is required (rustup toolchain install nightly)" >&2
-    exit 1
+    echo "=== installing the nightly toolchain (cargo-fuzz needs -Z sanitizer flags)"
+    rustup toolchain install nightly --profile minimal
 fi
 if ! cargo fuzz --version >/dev/null 2>&1; then
     echo "=== installing cargo-fuzz"

@@ -10,6 +10,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
+if ! cargo +nightly --version >/dev/null 2>&1; then
+    rustup toolchain install nightly --profile minimal
+fi
 if ! cargo +nightly miri --version >/dev/null 2>&1; then
     echo "=== installing miri"
     rustup component add miri rust-src --toolchain nightly
