@@ -38,19 +38,28 @@ impl FromRaw for f32 {
         f32::from_bits(b as u32)
     }
 }
-impl<F: fixed::types::extra::LeEqU32 + Send + Sync + 'static> FromRaw for attitude::scalar::Fx32<F> {
+impl<F: fixed::types::extra::LeEqU32 + Send + Sync + 'static> FromRaw
+    for attitude::scalar::Fx32<F>
+{
     fn from_raw(b: u64) -> Self {
         Self::from_bits(b as i32)
     }
 }
-impl<F: fixed::types::extra::LeEqU64 + Send + Sync + 'static> FromRaw for attitude::scalar::Fx64<F> {
+impl<F: fixed::types::extra::LeEqU64 + Send + Sync + 'static> FromRaw
+    for attitude::scalar::Fx64<F>
+{
     fn from_raw(b: u64) -> Self {
         Self::from_bits(b as i64)
     }
 }
 
 fn unit_norm<T: Real>(q: &Quaternion<T>) -> f64 {
-    let n = q.to_array().iter().map(|c| c.to_f64().powi(2)).sum::<f64>().sqrt();
+    let n = q
+        .to_array()
+        .iter()
+        .map(|c| c.to_f64().powi(2))
+        .sum::<f64>()
+        .sqrt();
     (n - 1.0).abs() / T::EPSILON_F64
 }
 
@@ -75,8 +84,15 @@ fn run<T: FromRaw>(inp: &Input) {
     match Quaternion::from_dcm(&m) {
         Ok(q) => {
             assert!(valid, "quaternion from an invalid matrix");
-            assert!(q.to_array().iter().all(|c| c.is_valid()) && q.w >= T::zero(), "{q:?}");
-            assert!(unit_norm(&q) <= 40.0, "from_dcm: |‖q‖ − 1| = {} ε", unit_norm(&q));
+            assert!(
+                q.to_array().iter().all(|c| c.is_valid()) && q.w >= T::zero(),
+                "{q:?}"
+            );
+            assert!(
+                unit_norm(&q) <= 40.0,
+                "from_dcm: |‖q‖ − 1| = {} ε",
+                unit_norm(&q)
+            );
         }
         Err(Error::NonFinite) if !valid => {}
         Err(Error::ZeroVector) | Err(Error::NonFinite) => {}
@@ -85,16 +101,28 @@ fn run<T: FromRaw>(inp: &Input) {
 
     // 2. any angles (only representable ones: from_f64 saturates; |angle| ≤ 1e4 rad keeps the
     //    float argument reduction exact enough)
-    let a = [inp.angles[0].get(), inp.angles[1].get(), inp.angles[2].get()];
-    if a.iter().all(|x| x.is_finite() && x.abs() < T::MAX_F64 * 0.5 && x.abs() <= 1e4) {
+    let a = [
+        inp.angles[0].get(),
+        inp.angles[1].get(),
+        inp.angles[2].get(),
+    ];
+    if a.iter()
+        .all(|x| x.is_finite() && x.abs() < T::MAX_F64 * 0.5 && x.abs() <= 1e4)
+    {
         let e = Euler::new(T::from_f64(a[0]), T::from_f64(a[1]), T::from_f64(a[2]));
         let r = e.to_dcm();
         let rf = mf(&r);
         let eps = T::EPSILON_F64;
-        assert!(orth(&rf) <= 16.0 * eps && (det(&rf) - 1.0).abs() <= 16.0 * eps, "to_dcm {rf}");
+        assert!(
+            orth(&rf) <= 16.0 * eps && (det(&rf) - 1.0).abs() <= 16.0 * eps,
+            "to_dcm {rf}"
+        );
         let back = Euler::from_dcm(&r).expect("from_dcm of a rotation");
         let d = rotation_angle_between(&rf, &mf(&back.to_dcm()));
-        assert!(d <= 16.0 * eps, "Euler DCM round trip {d:e} ({e:?} → {back:?})");
+        assert!(
+            d <= 16.0 * eps,
+            "Euler DCM round trip {d:e} ({e:?} → {back:?})"
+        );
         let q = Quaternion::from_dcm(&r).expect("quaternion of a rotation");
         let d = rotation_angle_between(&rf, &mf(&q.to_dcm()));
         assert!(d <= 16.0 * eps, "quaternion DCM round trip {d:e}");
@@ -110,7 +138,11 @@ fn run<T: FromRaw>(inp: &Input) {
     match q.normalized() {
         Ok(u) => {
             assert!(u.w >= T::zero());
-            assert!(unit_norm(&u) <= 40.0, "normalized: |‖q‖ − 1| = {} ε", unit_norm(&u));
+            assert!(
+                unit_norm(&u) <= 40.0,
+                "normalized: |‖q‖ − 1| = {} ε",
+                unit_norm(&u)
+            );
         }
         Err(Error::NonFinite) | Err(Error::ZeroVector) => {}
         Err(e) => panic!("normalized: unexpected {e}"),

@@ -39,11 +39,19 @@ struct Input {
 }
 
 fn v3<T: Real>(v: &[Num; 3]) -> Vector3<T> {
-    Vector3::new(T::from_f64(v[0].get()), T::from_f64(v[1].get()), T::from_f64(v[2].get()))
+    Vector3::new(
+        T::from_f64(v[0].get()),
+        T::from_f64(v[1].get()),
+        T::from_f64(v[2].get()),
+    )
 }
 
 fn run<T: Real, I: Integrator>(inp: &Input) {
-    let mut c: Config<T> = if inp.course { Config::course() } else { Config::default() };
+    let mut c: Config<T> = if inp.course {
+        Config::course()
+    } else {
+        Config::default()
+    };
     if !inp.course {
         c.kp_acc = T::from_f64(inp.gains[0].get());
         c.ki_acc = T::from_f64(inp.gains[1].get());
@@ -53,7 +61,11 @@ fn run<T: Real, I: Integrator>(inp: &Input) {
         c.estimate_dip = inp.estimate_dip;
     }
     let every = (inp.renorm_every % 17) as u32;
-    let method = if inp.orthogonal { RenormMethod::Orthogonal } else { RenormMethod::PremerlaniBizard };
+    let method = if inp.orthogonal {
+        RenormMethod::Orthogonal
+    } else {
+        RenormMethod::PremerlaniBizard
+    };
     c.renorm = RenormPolicy::every(every, method);
     let mut f = match ComplementaryFilter::<T, I>::new(c) {
         Ok(f) => f,
@@ -67,23 +79,41 @@ fn run<T: Real, I: Integrator>(inp: &Input) {
         match f.update(v3(&s.gyro), v3(&s.acc), s.mag.as_ref().map(v3), dt) {
             Err(_) => {
                 assert!(same(&r0, f.dcm()), "R changed on error");
-                assert!((0..3).all(|i| b0[i].to_f64().to_bits() == f.bias()[i].to_f64().to_bits()), "bias changed on error");
+                assert!(
+                    (0..3).all(|i| b0[i].to_f64().to_bits() == f.bias()[i].to_f64().to_bits()),
+                    "bias changed on error"
+                );
                 assert_eq!(f.steps(), n0, "step counted on error");
             }
             Ok(fb) => {
                 assert!(f.dcm().iter().all(|x| x.is_valid()), "invalid R");
                 assert!(f.bias().iter().all(|x| x.is_valid()), "invalid bias");
                 let e = f.euler();
-                assert!([e.yaw, e.pitch, e.roll].iter().all(|x| x.is_valid()), "invalid Euler {e:?}");
-                assert!(f.quaternion().to_array().iter().all(|x| x.is_valid()), "invalid quaternion");
-                let th2: f64 = fb.rate.iter().map(|x| (x.to_f64() * dt.to_f64()).powi(2)).sum();
+                assert!(
+                    [e.yaw, e.pitch, e.roll].iter().all(|x| x.is_valid()),
+                    "invalid Euler {e:?}"
+                );
+                assert!(
+                    f.quaternion().to_array().iter().all(|x| x.is_valid()),
+                    "invalid quaternion"
+                );
+                let th2: f64 = fb
+                    .rate
+                    .iter()
+                    .map(|x| (x.to_f64() * dt.to_f64()).powi(2))
+                    .sum();
                 growth += 8.0 * eps * th2.max(1.0);
                 if fb.initialised {
                     growth = (2.0 * orth(&mf(f.dcm()))).max(64.0 * eps) + 8.0 * eps * th2.max(1.0);
                 }
                 if I::NAME == "exponential" && every > 0 {
                     let o = orth(&mf(f.dcm()));
-                    assert!(o <= growth, "{}: ‖RᵀR − I‖ = {o:e} > {growth:e} after {} updates", T::NAME, f.steps());
+                    assert!(
+                        o <= growth,
+                        "{}: ‖RᵀR − I‖ = {o:e} > {growth:e} after {} updates",
+                        T::NAME,
+                        f.steps()
+                    );
                 }
             }
         }

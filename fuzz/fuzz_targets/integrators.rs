@@ -12,7 +12,9 @@
 #![no_main]
 
 use arbitrary::Arbitrary;
-use attitude::integrate::{Exponential, ForwardEuler, Integrator, Propagator, RenormMethod, RenormPolicy};
+use attitude::integrate::{
+    Exponential, ForwardEuler, Integrator, Propagator, RenormMethod, RenormPolicy,
+};
 use attitude::so3::{is_valid_matrix, Matrix3, Vector3};
 use attitude::Real;
 use attitude_fuzz::{det, mf, orth, same, with_type, Dt, Num};
@@ -40,7 +42,11 @@ fn run<T: Real, I: Integrator>(inp: &Input) {
     let mut representable = true;
     let mut theta_term = 0.0f64;
     for (w, dt) in inp.steps.iter().take(256) {
-        let wt = Vector3::new(T::from_f64(w[0].get()), T::from_f64(w[1].get()), T::from_f64(w[2].get()));
+        let wt = Vector3::new(
+            T::from_f64(w[0].get()),
+            T::from_f64(w[1].get()),
+            T::from_f64(w[2].get()),
+        );
         let dtt = T::from_f64(dt.get());
         let before = *p.dcm();
         let n_before = p.steps();
