@@ -6,7 +6,8 @@
 //!
 //! * Default run (`cargo test --test drift`): 10², 10³, 10⁴ steps.
 //! * Long run, opt-in: `cargo test --release --test drift -- --ignored` adds 10⁵ and 10⁶ steps
-//!   (about 35 s on one core) and asserts the same bounds; `--nocapture` prints the table.
+//!   (about 35 s on one core) and asserts the same bounds; `--nocapture` prints the table
+//!   (measured values: tests/drift_table.md).
 //!
 //! Inputs, all at Δt = 0.02 s (the course's 50 Hz), from `R₀ = I`:
 //! * constant `ω = (10, −20, 30) °/s` (θ = |ω|Δt = 0.01306 rad per step);
