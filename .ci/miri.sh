@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # A reduced test set under Miri (nightly): the 32-bit fixed-point kernels and arithmetic on raw
-# bit patterns (tests/prop_scalar.rs, few proptest cases) and the library's unit tests. The crate has
+# bit patterns (tests/prop_scalar.rs, few proptest cases; about 100 s). The crate has
 # no `unsafe`; Miri checks the dependencies' unsafe code on these paths (nalgebra, fixed) and
 # catches arithmetic overflow as UB-free panics with exact semantics.
 #
-# Not covered: anything that runs the f32/f64 `Real` implementation, because `libm` evaluates
-# `sqrt` with inline assembly on x86-64, which Miri does not support (the float unit tests are
-# skipped for that reason). Needs `rustup component add miri rust-src --toolchain nightly`.
+# Not covered: anything that runs the f32/f64 `Real` implementation (the library's unit tests,
+# the so3/filter/drift suites, whose metrics use f64), because `libm` evaluates `sqrt` with
+# inline assembly on x86-64, which Miri does not support. Needs `rustup component add miri rust-src --toolchain nightly`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
@@ -27,6 +27,4 @@ echo "=== miri: fixed-point kernels on raw bit patterns (PROPTEST_CASES=$PROPTES
 # cannot be judged under Miri; they run natively in `cargo test`.
 cargo +nightly miri test --test prop_scalar -- --skip edge_pairs_all_formats \
     --skip i16f48_raw_bits --skip i32f32_raw_bits
-echo "=== miri: library unit tests (float ones skipped: libm uses inline asm)"
-cargo +nightly miri test --lib -- --skip scalar::float
 echo "miri.sh passed in $(( $(date +%s) - start )) s"
