@@ -51,6 +51,7 @@ pub mod calibration;
 pub mod error;
 pub mod filter;
 pub mod integrate;
+pub mod precision;
 pub mod report;
 pub mod scalar;
 pub mod sim;
