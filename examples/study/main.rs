@@ -12,6 +12,10 @@
 //! By default both data sets run: noise-free (the integrators' own error) and noisy (gyro bias
 //! ±5 °/s and noise: the drift that makes closed-loop correction necessary).
 //!
+//! `study precision [--max-steps N]` prints the drift table (orthonormality and attitude error
+//! at 10², 10³, … N steps for every type × integrator × renormalisation × input, from
+//! `attitude::precision::drift_table`) and plots the orthonormality curves.
+//!
 //! Options: `--noise-free` or `--noisy` (one set only), `--seed N`, `--duration SECONDS` (repeats
 //! the 66.6 s cycle; progress is shown on stderr for long runs), `--from SECONDS`, `--json`,
 //! `--plots DIR`, `--no-plots`.
@@ -35,6 +39,8 @@ struct Options {
     from: f64,
     json: bool,
     plots: Option<String>,
+    /// `precision` mode: the drift table up to this many steps.
+    precision: Option<u64>,
 }
 
 fn parse_args() -> Result<Options, String> {
@@ -45,6 +51,7 @@ fn parse_args() -> Result<Options, String> {
         from: 15.0,
         json: false,
         plots: Some("target/study".into()),
+        precision: None,
     };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -53,6 +60,13 @@ fn parse_args() -> Result<Options, String> {
             "--noise-free" => o.sets = vec![false],
             "--noisy" => o.sets = vec![true],
             "--json" => o.json = true,
+            "precision" => o.precision = Some(o.precision.unwrap_or(100_000)),
+            "--max-steps" => {
+                let n: u64 = value("--max-steps")?
+                    .parse()
+                    .map_err(|e| format!("--max-steps: {e}"))?;
+                o.precision = Some(n.max(100));
+            }
             "--no-plots" => o.plots = None,
             "--plots" => o.plots = Some(value("--plots")?),
             "--seed" => {
@@ -75,7 +89,7 @@ fn parse_args() -> Result<Options, String> {
                     .map_err(|e| format!("--from: {e}"))?
             }
             "-h" | "--help" => {
-                println!("usage: study [--noise-free | --noisy] [--seed N] [--duration S] [--from S] [--json] [--plots DIR | --no-plots]");
+                println!("usage: study [precision [--max-steps N]] [--noise-free | --noisy] [--seed N] [--duration S] [--from S] [--json] [--plots DIR | --no-plots]");
                 std::process::exit(0);
             }
             other => return Err(format!("unknown option {other} (try --help)")),
@@ -351,6 +365,10 @@ fn main() {
             std::process::exit(2);
         }
     };
+    if let Some(max) = o.precision {
+        precision_mode(&o, max);
+        return;
+    }
     let mut out = Vec::new();
     let mut trajs = Vec::new();
     for &noisy in &o.sets {
@@ -489,6 +507,195 @@ fn write_plots(
         }
     }
     Ok(files)
+}
+
+/// `study precision [--max-steps N]`: the drift table of `attitude::precision::drift_table` for
+/// every scalar type × integrator × renormalisation policy × input, at 10², 10³, … steps up to
+/// N (default 10⁵; 10⁶ takes a few minutes), and one plot of the orthonormality curves.
+fn precision_mode(o: &Options, max: u64) {
+    use attitude::integrate::{Integrator, RenormMethod};
+    use attitude::precision::{drift_table, DriftRow, RateInput, COURSE_CONSTANT_RATE};
+    let mut checkpoints: Vec<u64> = Vec::new();
+    let mut n = 100u64;
+    while n <= max {
+        checkpoints.push(n);
+        n *= 10;
+    }
+    let dense: Vec<u64> = {
+        let mut v = Vec::new();
+        let mut k = 1.0f64;
+        while (k as u64) <= max {
+            v.push(k as u64);
+            k *= 1.25;
+        }
+        v.dedup();
+        v
+    };
+    let inputs = [
+        RateInput::Constant(COURSE_CONSTANT_RATE),
+        RateInput::Random {
+            seed: o.seed,
+            max_rate: 1.0,
+        },
+        RateInput::Course { seed: o.seed },
+    ];
+    let policies = [
+        ("never", RenormPolicy::never()),
+        (
+            "premerlani/10",
+            RenormPolicy::every(10, RenormMethod::PremerlaniBizard),
+        ),
+        (
+            "orthogonal/10",
+            RenormPolicy::every(10, RenormMethod::Orthogonal),
+        ),
+    ];
+    struct Line {
+        scalar: &'static str,
+        integrator: &'static str,
+        input: &'static str,
+        policy: &'static str,
+        rows: Vec<DriftRow>,
+    }
+    fn one<T: Real, I: Integrator>(
+        input: &RateInput<'_>,
+        policy: (&'static str, RenormPolicy),
+        cps: &[u64],
+    ) -> Line {
+        let mut rows = Vec::new();
+        drift_table::<T, I>(input, 0.02, policy.1, cps, |r| rows.push(*r));
+        Line {
+            scalar: T::NAME,
+            integrator: I::NAME,
+            input: input.name(),
+            policy: policy.0,
+            rows,
+        }
+    }
+    let mut lines = Vec::new();
+    for input in &inputs {
+        for policy in policies {
+            macro_rules! types {
+                ($i:ty) => {
+                    lines.push(one::<f64, $i>(input, policy, &checkpoints));
+                    lines.push(one::<f32, $i>(input, policy, &checkpoints));
+                    lines.push(one::<I16F48, $i>(input, policy, &checkpoints));
+                    lines.push(one::<I8F24, $i>(input, policy, &checkpoints));
+                    lines.push(one::<I16F16, $i>(input, policy, &checkpoints));
+                };
+            }
+            types!(Exponential);
+            if policy.0 == "never" {
+                types!(ForwardEuler);
+            }
+        }
+        eprintln!("precision: input {} done", input.name());
+    }
+    if o.json {
+        let rows: Vec<String> = lines
+            .iter()
+            .map(|l| {
+                let pts: Vec<String> = l
+                    .rows
+                    .iter()
+                    .map(|r| format!("{{\"steps\":{},\"orthonormality\":{},\"attitude_error\":{},\"f64_error\":{},\"valid\":{}}}", r.steps, json_num(r.orthonormality), json_num(r.attitude_error), json_num(r.f64_error), r.valid))
+                    .collect();
+                format!("{{\"scalar\":\"{}\",\"integrator\":\"{}\",\"input\":\"{}\",\"renorm\":\"{}\",\"rows\":[{}]}}", l.scalar, l.integrator, l.input, l.policy, pts.join(","))
+            })
+            .collect();
+        println!("{{\"dt\":0.02,\"precision\":[{}]}}", rows.join(","));
+    } else {
+        println!("drift table: dt = 0.02 s from R0 = I; columns: steps; cells: |R^T R - I|_F / attitude error vs truth (rad); 'sat' = the run saturated or overflowed");
+        let head: Vec<String> = checkpoints
+            .iter()
+            .map(|c| format!("{:>19}", format!("N = {c}")))
+            .collect();
+        println!(
+            "| {:<6} | {:<11} | {:<8} | {:<13} | {} |",
+            "scalar",
+            "integrator",
+            "input",
+            "renorm",
+            head.join(" | ")
+        );
+        for l in &lines {
+            let cells: Vec<String> = l
+                .rows
+                .iter()
+                .map(|r| {
+                    if r.valid {
+                        format!("{:>9.2e}/{:<9.2e}", r.orthonormality, r.attitude_error)
+                    } else {
+                        format!("{:>19}", "sat")
+                    }
+                })
+                .collect();
+            println!(
+                "| {:<6} | {:<11} | {:<8} | {:<13} | {} |",
+                l.scalar,
+                l.integrator,
+                l.input,
+                l.policy,
+                cells.join(" | ")
+            );
+        }
+    }
+    if let Some(dir) = &o.plots {
+        // dense curve: exponential, no renormalisation, constant rate, per scalar type
+        let mut series = Vec::new();
+        macro_rules! curve {
+            ($t:ty) => {{
+                let mut pts = Vec::new();
+                drift_table::<$t, Exponential>(
+                    &inputs[0],
+                    0.02,
+                    RenormPolicy::never(),
+                    &dense,
+                    |r| {
+                        if r.valid {
+                            pts.push((r.steps as f64, r.orthonormality.max(1e-17)));
+                        }
+                    },
+                );
+                series.push(Series::new(<$t as Real>::NAME, pts));
+            }};
+        }
+        curve!(f64);
+        curve!(f32);
+        curve!(I16F48);
+        curve!(I8F24);
+        curve!(I16F16);
+        let path = format!("{dir}/precision-orthonormality.svg");
+        let res = std::fs::create_dir_all(dir).and_then(|_| {
+            line_chart(
+                &path,
+                "Exponential integration, constant rate, no renormalisation",
+                "steps",
+                "|R^T R - I|_F",
+                &series,
+                Scale::Log10,
+            )
+        });
+        match res {
+            Ok(()) => {
+                if !o.json {
+                    println!("plot: {path}");
+                }
+            }
+            Err(e) => {
+                eprintln!("study: cannot write {path}: {e}");
+                std::process::exit(1);
+            }
+        }
+    }
+}
+
+fn json_num(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x}")
+    } else {
+        "null".into()
+    }
 }
 
 fn fmt3(v: [f64; 3], w: usize, p: usize) -> String {
