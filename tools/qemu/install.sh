@@ -72,7 +72,8 @@ SRC
     write_wrapper qemu-system-arm
     write_wrapper qemu-system-mipsel
     for q in qemu-system-arm qemu-system-mipsel; do
-        missing="$(LD_LIBRARY_PATH="$libpath" ldd "$dest/root/usr/bin/$q" | grep 'not found' || true)"
+        # awk (not grep) so that "nothing missing" is not an error status
+        missing="$(LD_LIBRARY_PATH="$libpath" ldd "$dest/root/usr/bin/$q" | awk '/not found/')"
         if [ -n "$missing" ]; then
             echo "install.sh: $q still misses libraries:" >&2
             echo "$missing" >&2
