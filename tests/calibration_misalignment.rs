@@ -470,3 +470,46 @@ fn bad_inputs() {
         Some(Error::ParallelVectors)
     );
 }
+
+/// Gauss–Newton on under-determined data (two random attitudes, random misalignment and noise) in
+/// I8F24 and f32: the result is a rotation (orthonormality ≤ 1e-3 + 1024 ε, det > 0) or a typed
+/// error — never a non-rotation. Fuzzing once found a 1.12 orthonormality error here in I8F24.
+#[test]
+fn gauss_newton_on_two_attitudes_is_a_rotation_or_an_error() {
+    fn check<T: Real>(seed: u64) -> (usize, usize) {
+        let mut rng = attitude::sim::Rng::new(seed);
+        let (mut ok, mut err) = (0, 0);
+        let (p_ref, s_ref) = references_from_dip::<f64>(60.0f64.to_radians());
+        for _ in 0..300 {
+            let mut u = || Vector3::new(rng.normal(), rng.normal(), rng.normal());
+            let mis = rexp(&(u() * 0.2), 1.0);
+            let (a1, a2) = (rexp(&(u() * 3.0), 1.0), rexp(&(u() * 3.0), 1.0));
+            let noise = 0.05;
+            let pb: Vec<Vector3<f64>> = [a1, a2].iter().map(|r| r * p_ref + u() * noise).collect();
+            let sb: Vec<Vector3<f64>> = [a1, a2]
+                .iter()
+                .map(|r| mis * (r * s_ref) + u() * noise)
+                .collect();
+            let (pb, sb) = (convert::<T>(&pb), convert::<T>(&sb));
+            let (p, s) = (p_ref.map(T::from_f64), s_ref.map(T::from_f64));
+            match solve_gauss_newton(&pb, &sb, &p, &s, &MisalignmentConfig::default()) {
+                Ok(m) => {
+                    let r = to_f64(&m.r_mis);
+                    let o = orthonormality_error(&r);
+                    assert!(
+                        o <= 1e-3 + 1024.0 * T::EPSILON_F64 && determinant(&r) > 0.0,
+                        "{} seed {seed}: orthonormality {o}",
+                        T::NAME
+                    );
+                    ok += 1;
+                }
+                Err(_) => err += 1,
+            }
+        }
+        (ok, err)
+    }
+    let (ok, err) = check::<I8F24>(11);
+    println!("I8F24: {ok} rotations, {err} typed errors");
+    let (ok, err) = check::<f32>(12);
+    println!("f32: {ok} rotations, {err} typed errors");
+}

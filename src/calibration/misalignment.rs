@@ -342,7 +342,9 @@ pub(crate) fn solve_spd3<T: Real>(h: &Matrix3<T>, g: &Vector3<T>) -> Option<Vect
 ///
 /// # Errors
 /// As [`solve_iterated`], and [`Error::Degenerate`] when the normal matrix `JᵀJ` is singular
-/// (the attitudes do not vary enough to see all three axes of `R_mis`).
+/// (the attitudes do not vary enough to see all three axes of `R_mis`) or a step exceeds half a
+/// turn (the linearisation fails: the data do not determine `R_mis`); [`Error::NotARotation`] if
+/// the result drifted from a rotation by more than `1e-3` (plus 1024 ε).
 pub fn solve_gauss_newton<T: Real>(
     primary: &[Vector3<T>],
     secondary: &[Vector3<T>],
@@ -370,9 +372,15 @@ pub fn solve_gauss_newton<T: Real>(
             g.add(j * f, zv);
         }
         let delta = -solve_spd3(&h.finish(), &g.finish()).ok_or(Error::Degenerate)?;
+        let step = T::hypot3(delta.x, delta.y, delta.z);
+        // A step of more than half a turn (or an unrepresentable one) means the linearisation
+        // does not hold: the data do not determine R_mis (seen by fuzzing on two attitudes in
+        // I8F24, where it produced a non-rotation).
+        if !step.is_valid() || step > T::FRAC_PI_2 * T::TWO {
+            return Err(Error::Degenerate);
+        }
         // R⁺ᵀ = expm(−[δ×]) Rᵀ, i.e. R⁺ = R expm(−[δ×])ᵀ.
         let next = r * rexp(&delta, T::one()).transpose();
-        let step = T::hypot3(delta.x, delta.y, delta.z);
         iterations += 1;
         // Rounding floor: the step no longer shrinks, or no longer changes R.
         let floor = (iterations > 1 && step >= last_step) || next == r;
@@ -385,6 +393,11 @@ pub fn solve_gauss_newton<T: Real>(
     }
     if !r.iter().all(|x| x.is_valid()) {
         return Err(Error::Saturated);
+    }
+    // The product of increments must still be a rotation (to the type's rounding).
+    let drift = crate::so3::orthonormality_error(&r);
+    if !(drift <= T::from_f64(1e-3 + 1024.0 * T::EPSILON_F64)) {
+        return Err(Error::NotARotation);
     }
     Ok(Misalignment {
         r_mis: r,
