@@ -3,7 +3,8 @@
 //!   smaller sine between the two directions, in f64; k = 16 floats / 48 fixed point, the
 //!   bounds of tests/prop_filter.rs), otherwise one of the documented errors; no panic;
 //! * noise-free pairs `b = R r` built from arbitrary Euler angles: the anchor is matched and the
-//!   true `R` recovered within `k·ε/s` (6/16 and 6/32, prop_filter's bounds), when both
+//!   true `R` recovered within `k·ε/s` (6/16 and 6/32, prop_filter's bounds) plus the rounding of
+//!   `b = R r` (`8ε/m` per direction, divided by s about the anchor; m the shorter vector), when both
 //!   directions are representable and at least 0.05 rad from parallel.
 #![no_main]
 
@@ -108,8 +109,11 @@ fn run<T: Real>(inp: &Input) {
                     T::NAME
                 );
                 let ang = rotation_angle_between(&rf, &mf(&r_true));
-                // plus the rounding of b = R r itself relative to |r| (≤ 2ε/|r|·…)
-                let lim = kr * eps / s + 8.0 * eps / nrm(&gf).min(nrm(&hf)).min(1.0);
+                // plus the rounding of b = R r itself: a direction error δ ≤ 8ε/m (m the shorter
+                // vector, capped at 1; fixed-point rounding is absolute) tilts the anchor by δ
+                // and, through t2 = t1 × v/|t1 × v|, turns the frame about it by δ/s
+                let m = nrm(&gf).min(nrm(&hf)).min(1.0);
+                let lim = (kr * eps + 8.0 * eps / m) / s + 8.0 * eps / m;
                 assert!(ang <= lim, "{}: recovery {ang:e} > {lim:e}", T::NAME);
             }
         }
