@@ -367,14 +367,12 @@ impl<T: Real> State<T> {
     /// norm and of unit-vector components), the timers (clamped) and the init gains (≤ 1).
     #[inline(always)]
     fn is_valid(&self) -> bool {
-        let ok = |a: bool, v: &[T]| v.iter().fold(a, |a, x| a & x.is_valid());
-        let a = ok(true, &self.q_gyr);
-        let a = ok(a, &self.q_acc);
-        let a = ok(a, &self.head);
-        let a = ok(a, &self.bias);
-        let a = ok(a, &self.acc_lp);
-        let a = ok(a, &self.acc_lpv);
-        ok(a, &self.gyr_lp) & ok(true, &self.acc_lp_s)
+        let (g, a, h, b) = (&self.q_gyr, &self.q_acc, &self.head, &self.bias);
+        let (l, v, r, s) = (&self.acc_lp, &self.acc_lpv, &self.gyr_lp, &self.acc_lp_s);
+        T::all_valid(&[
+            g[0], g[1], g[2], g[3], a[0], a[1], a[2], a[3], h[0], h[1], b[0], b[1], b[2], l[0],
+            l[1], l[2], v[0], v[1], v[2], r[0], r[1], r[2], s[0], s[1], s[2],
+        ])
     }
 }
 
@@ -409,6 +407,47 @@ fn check_vec<T: Real>(v: &V<T>) -> Result<T, Error> {
         return Err(Error::ZeroVector);
     }
     Ok(n)
+}
+
+/// The exact minimal rotation taking `a_e/|a_e|` to "up" (0, 0, −1), `None` for a zero vector:
+/// `q ∝ [n − a_z, −a_y, a_x, 0]` with `|q|² = 2n(n − a_z)`, n = |a_e|. For a_z > 0 (more than a
+/// quarter turn away) that is ill-conditioned, so turn half a turn about x first
+/// (a → (a_x, −a_y, −a_z)): `q ∝ [−a_y, n + a_z, 0, −a_x]`, `|q|² = 2n(n + a_z)`. Used at start-up
+/// and after shocks; the steady state takes the series in [`Ahrs::update`]'s inclination step.
+#[inline(never)]
+fn large_tilt_correction<T: Real>(a_e: V<T>) -> Option<Q<T>> {
+    let one = T::one();
+    let zero = T::zero();
+    let mut a_e = a_e;
+    let mut an = T::hypot3(a_e[0], a_e[1], a_e[2]);
+    if an > T::from_f64(4.0) {
+        // keep 2n(n ± a_z) ≤ 4n² inside the range of 32-bit fixed point (the filtered
+        // specific force is near 1 g except in the first samples after a shock)
+        a_e = scale3(&a_e, one / an);
+        an = one;
+    }
+    if !(an > zero) {
+        return None;
+    }
+    Some(if a_e[2] <= zero {
+        let a = an - a_e[2];
+        let inv = one / (T::TWO * an * a).sqrt();
+        [a * inv, -a_e[1] * inv, a_e[0] * inv, zero]
+    } else {
+        let a = an + a_e[2];
+        let inv = one / (T::TWO * an * a).sqrt();
+        [-a_e[1] * inv, a * inv, zero, -a_e[0] * inv]
+    })
+}
+
+/// Does the field `cur` (`[norm, cos dip, sin dip]`) agree with the reference `r` within the
+/// norm and dip thresholds (the dip test is `|sin(dip_cur − dip_ref)| < sin(th)` on the same
+/// side)?
+#[inline(always)]
+fn mag_close<T: Real>(cur: &MagRef<T>, r: &MagRef<T>, c: &Coeffs<T>) -> bool {
+    (cur[0] - r[0]).abs() < c.mag_norm_th * r[0]
+        && (cur[2] * r[1] - cur[1] * r[2]).abs() < c.sin_dip_th
+        && cur[1] * r[1] + cur[2] * r[2] > T::zero()
 }
 
 /// `k` advanced by one sample of the running-mean schedule `1/n → 1/(n+1)`, switched off
@@ -575,29 +614,28 @@ impl<T: Real> Ahrs<T> {
 
         // ---- inclination correction: rotate the filtered vector to "up" (NED −z) ----
         let a_e = qrot(&s.q_acc, &s.acc_lp);
-        let mut a_e = a_e;
-        let mut an = T::hypot3(a_e[0], a_e[1], a_e[2]);
-        if an > T::from_f64(4.0) {
-            // keep 2n(n ± a_z) ≤ 4n² inside the range of 32-bit fixed point (the filtered
-            // specific force is near 1 g except in the first samples after a shock)
-            a_e = scale3(&a_e, one / an);
-            an = one;
-        }
-        if an > zero {
-            // minimal rotation taking a_e/|a_e| to (0, 0, −1): axis a_e × (0,0,−1) ∝
-            // (−a_y, a_x, 0), q ∝ [n − a_z, −a_y, a_x, 0] with |q|² = 2n(n − a_z), n = |a_e|.
-            // For a_z > 0 (more than a quarter turn away) that is ill-conditioned, so turn half a
-            // turn about x first (a → (a_x, −a_y, −a_z)): q ∝ [−a_y, n + a_z, 0, −a_x],
-            // |q|² = 2n(n + a_z).
-            let qc = if a_e[2] <= zero {
-                let a = an - a_e[2];
-                let inv = one / (T::TWO * an * a).sqrt();
-                [a * inv, -a_e[1] * inv, a_e[0] * inv, zero]
-            } else {
-                let a = an + a_e[2];
-                let inv = one / (T::TWO * an * a).sqrt();
-                [-a_e[1] * inv, a * inv, zero, -a_e[0] * inv]
-            };
+        let hor2 = a_e[0] * a_e[0] + a_e[1] * a_e[1];
+        let a_z = a_e[2];
+        // The minimal rotation taking a_e/|a_e| to "up" (0, 0, −1) has the axis
+        // a_e × (0,0,−1) ∝ (−a_y, a_x, 0) and the angle θ with tan θ = t = √(a_x² + a_y²)/(−a_z).
+        let small = a_z < zero && a_z > T::from_f64(-4.0) && hor2 <= T::from_f64(1e-4) * a_z * a_z;
+        let qc = if small {
+            // The steady state (q_acc follows the filtered vector every sample, θ ≲ 1e-3):
+            // q ∝ [1, tan(θ/2) axis] with tan(θ/2)/√(a_x² + a_y²) = 1/(|a_z|(1 + √(1 + t²)))
+            // = (1 − t²/4 + t⁴/8)/(2|a_z|) (next term 5t⁶/64 < 1e-13 relative for t² ≤ 1e-4),
+            // normalised by (1 + x)^(−1/2) = 1 − x/2 + 3x²/8, x = tan²(θ/2) ≤ 2.5e-5 (next term
+            // below 1e-14; `renorm_newton` below removes the rest). No square root.
+            let inv = one / -a_z;
+            let t2 = hor2 * inv * inv;
+            let f = inv * T::HALF * (one - t2 * T::from_f64(0.25) * (one - t2 * T::HALF));
+            let (qx, qy) = (-a_e[1] * f, a_e[0] * f);
+            let x = qx * qx + qy * qy;
+            let r = one - x * T::HALF * (one - x * T::from_f64(0.75));
+            Some([r, qx * r, qy * r, zero])
+        } else {
+            large_tilt_correction(a_e)
+        };
+        if let Some(qc) = qc {
             s.q_acc = qmul(&qc, &s.q_acc);
             if c.bias_motion_on && !rest && !init {
                 // The drift of q_gyr from a bias error e (S frame) reaches the filtered vector
@@ -625,15 +663,11 @@ impl<T: Real> Ahrs<T> {
             let m_e = qrot(&q6, &mu);
             let hh = (m_e[0] * m_e[0] + m_e[1] * m_e[1]).sqrt();
             let cur: MagRef<T> = [mn, hh, m_e[2]];
-            let close = |r: &MagRef<T>| {
-                (cur[0] - r[0]).abs() < c.mag_norm_th * r[0]
-                    && (cur[2] * r[1] - cur[1] * r[2]).abs() < c.sin_dip_th
-                    && cur[1] * r[1] + cur[2] * r[2] > zero
-            };
+            let close = |r: MagRef<T>| mag_close(&cur, &r, c);
             let k_ref = (dt * c.inv_tau_mag_ref).min(one);
             let mut dist = s.status.mag_disturbed;
             if s.mag_ref_valid {
-                if close(&s.mag_ref) {
+                if close(s.mag_ref) {
                     s.undist_t = (s.undist_t + dt).min(c.mag_min_undist_t);
                     if s.undist_t >= c.mag_min_undist_t {
                         dist = false;
@@ -647,7 +681,7 @@ impl<T: Real> Ahrs<T> {
                 dist = false;
             }
             // candidate for a (new) reference
-            if s.cand[0] > zero && close(&s.cand) {
+            if s.cand[0] > zero && close(s.cand) {
                 let g2 = dot3(&s.gyr_lp, &s.gyr_lp);
                 if !s.mag_ref_valid || g2 >= c.mag_new_min_gyr2 {
                     s.cand_t = (s.cand_t + dt).min(c.mag_new_t);

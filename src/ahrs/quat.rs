@@ -52,5 +52,5 @@ pub(crate) fn renorm_newton<T: Real>(q: &mut Q<T>) {
 /// Is every element valid (finite / not saturated)?
 #[inline(always)]
 pub(crate) fn valid<T: Real, const N: usize>(v: &[T; N]) -> bool {
-    v.iter().all(|x| x.is_valid())
+    T::all_valid(v)
 }

@@ -90,18 +90,25 @@ macro_rules! float_real {
             }
             #[inline]
             fn hypot3(x: Self, y: Self, z: Self) -> Self {
+                // fast path first: a finite sum of squares well above the subnormals is the
+                // answer (then every component is finite and the largest one nonzero)
+                let s = x * x + y * y + z * z;
+                if s.is_finite() && s > <$t>::MIN_POSITIVE / <$t>::EPSILON {
+                    return $sqrt(s);
+                }
                 let m = Real::max(Real::max(Real::abs(x), Real::abs(y)), Real::abs(z));
                 if !(m > 0.0) || !m.is_finite() {
                     // zero, NaN or infinite: the plain formula gives the IEEE answer
-                    return $sqrt(x * x + y * y + z * z);
+                    return $sqrt(s);
                 }
-                let s = x * x + y * y + z * z;
-                if s.is_finite() && s > <$t>::MIN_POSITIVE / <$t>::EPSILON {
-                    $sqrt(s)
-                } else {
-                    let (a, b, c) = (x / m, y / m, z / m);
-                    m * $sqrt(a * a + b * b + c * c)
-                }
+                let (a, b, c) = (x / m, y / m, z / m);
+                m * $sqrt(a * a + b * b + c * c)
+            }
+            /// Branch-free: `x − x` is `+0` for a finite `x` and NaN otherwise, so the sum of
+            /// those is zero exactly when every element is finite.
+            #[inline]
+            fn all_valid(xs: &[Self]) -> bool {
+                xs.iter().fold(0.0, |a, &x| a + (x - x)) == 0.0
             }
         }
     };

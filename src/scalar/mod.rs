@@ -121,6 +121,14 @@ pub trait Real:
     /// `sqrt(x² + y² + z²)` without intermediate overflow or underflow.
     fn hypot3(x: Self, y: Self, z: Self) -> Self;
 
+    /// Are all elements valid ([`Real::is_valid`])? Same answer as checking each one; floats
+    /// override it with a branch-free test (the per-sample validity checks of the estimators
+    /// use it).
+    #[inline]
+    fn all_valid(xs: &[Self]) -> bool {
+        xs.iter().all(|x| x.is_valid())
+    }
+
     /// `c + a·b` for 3-vectors. Fixed point accumulates the exact products in a wide integer and
     /// rounds **once** (matrix products and the integrators use it, so a DCM element gains one
     /// rounding per step, not four); floats evaluate `c + a0·b0 + a1·b1 + a2·b2` left to right.
