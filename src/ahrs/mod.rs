@@ -81,7 +81,7 @@ mod quat;
 
 use crate::so3::{Matrix3, Quaternion};
 use crate::{Error, Real};
-use quat::{qmul, qrot, renorm_newton, valid, Q, V};
+use quat::{norm2_4, qmul, qrot, renorm_newton, valid, Q, V};
 
 /// Parameters of [`Ahrs`]. One default set, physically motivated, for every recording.
 ///
@@ -409,35 +409,34 @@ fn check_vec<T: Real>(v: &V<T>) -> Result<T, Error> {
     Ok(n)
 }
 
-/// The exact minimal rotation taking `a_e/|a_e|` to "up" (0, 0, −1), `None` for a zero vector:
-/// `q ∝ [n − a_z, −a_y, a_x, 0]` with `|q|² = 2n(n − a_z)`, n = |a_e|. For a_z > 0 (more than a
-/// quarter turn away) that is ill-conditioned, so turn half a turn about x first
-/// (a → (a_x, −a_y, −a_z)): `q ∝ [−a_y, n + a_z, 0, −a_x]`, `|q|² = 2n(n + a_z)`. Used at start-up
-/// and after shocks; the steady state takes the series in [`Ahrs::update`]'s inclination step.
+/// The exact minimal rotation taking `a_e/|a_e|` to "up" (0, 0, −1), `None` for a zero vector.
+/// With `u = a_e/|a_e|` (normalised first: in fixed point the products of a short vector would
+/// lose the unit norm): `q ∝ [1 − u_z, −u_y, u_x, 0]`, `|q|² = 2(1 − u_z)`. For u_z > 0 (more
+/// than a quarter turn away) that is ill-conditioned, so turn half a turn about x first
+/// (u → (u_x, −u_y, −u_z)): `q ∝ [−u_y, 1 + u_z, 0, −u_x]`, `|q|² = 2(1 + u_z)`. Used at
+/// start-up and after shocks; the steady state takes the series in the inclination step of
+/// [`Ahrs::update`].
 #[inline(never)]
 fn large_tilt_correction<T: Real>(a_e: V<T>) -> Option<Q<T>> {
     let one = T::one();
     let zero = T::zero();
-    let mut a_e = a_e;
-    let mut an = T::hypot3(a_e[0], a_e[1], a_e[2]);
-    if an > T::from_f64(4.0) {
-        // keep 2n(n ± a_z) ≤ 4n² inside the range of 32-bit fixed point (the filtered
-        // specific force is near 1 g except in the first samples after a shock)
-        a_e = scale3(&a_e, one / an);
-        an = one;
-    }
+    let an = T::hypot3(a_e[0], a_e[1], a_e[2]);
     if !(an > zero) {
         return None;
     }
-    Some(if a_e[2] <= zero {
-        let a = an - a_e[2];
-        let inv = one / (T::TWO * an * a).sqrt();
-        [a * inv, -a_e[1] * inv, a_e[0] * inv, zero]
+    let u = [a_e[0] / an, a_e[1] / an, a_e[2] / an];
+    let q = if u[2] <= zero {
+        [one - u[2], -u[1], u[0], zero]
     } else {
-        let a = an + a_e[2];
-        let inv = one / (T::TWO * an * a).sqrt();
-        [-a_e[1] * inv, a * inv, zero, -a_e[0] * inv]
-    })
+        [-u[1], one + u[2], zero, -u[0]]
+    };
+    // normalised by its own norm, not the closed form √(2(1 ∓ u_z)): the two agree for a unit
+    // u, but in fixed point a vector a few LSB long has a quantised norm, so u is not unit
+    let n = (norm2_4(&q)).sqrt();
+    if !(n > zero) {
+        return None;
+    }
+    Some([q[0] / n, q[1] / n, q[2] / n, q[3] / n])
 }
 
 /// Does the field `cur` (`[norm, cos dip, sin dip]`) agree with the reference `r` within the
@@ -535,7 +534,8 @@ impl<T: Real> Ahrs<T> {
             None => None,
         };
         let c = &self.c;
-        let mut s = self.s;
+        let backup = self.s;
+        let s = &mut self.s;
         let one = T::one();
         let zero = T::zero();
         let a_g = scale3(acc, c.inv_g);
@@ -567,6 +567,8 @@ impl<T: Real> Ahrs<T> {
         // ---- strapdown integration of the gyroscope: q_gyr ← q_gyr ⊗ exp(ω Δt/2) ----
         let hdt = dt * T::HALF;
         let h = scale3(&sub3(gyr, &s.bias), hdt);
+        // a rotation per step beyond the type's range cannot be integrated: rolled back below
+        let h_ok = valid(&h);
         let h2 = dot3(&h, &h);
         let dq = if h2 <= T::from_f64(1e-2) {
             // cos|h| and sin|h|/|h| to h⁴ (truncation below |h|⁶/720 ≤ 1.4e-9 at the limit,
@@ -575,10 +577,12 @@ impl<T: Real> Ahrs<T> {
             let f = one - h2 * T::from_f64(1.0 / 6.0) * (one - h2 * T::from_f64(0.05));
             [w, h[0] * f, h[1] * f, h[2] * f]
         } else {
-            let a = h2.sqrt();
+            // |h| without forming h² (which saturates 32-bit fixed point above 11 rad)
+            let a = T::hypot3(h[0], h[1], h[2]);
             let (sa, ca) = a.sin_cos();
-            let f = sa / a;
-            [ca, h[0] * f, h[1] * f, h[2] * f]
+            // axis first, then sin: (sin a)/a loses its relative precision in fixed point
+            // when a is large (the axis h/a is exact to the last bit)
+            [ca, h[0] / a * sa, h[1] / a * sa, h[2] / a * sa]
         };
         s.q_gyr = qmul(&s.q_gyr, &dq);
         renorm_newton(&mut s.q_gyr);
@@ -614,21 +618,25 @@ impl<T: Real> Ahrs<T> {
 
         // ---- inclination correction: rotate the filtered vector to "up" (NED −z) ----
         let a_e = qrot(&s.q_acc, &s.acc_lp);
-        let hor2 = a_e[0] * a_e[0] + a_e[1] * a_e[1];
         let a_z = a_e[2];
         // The minimal rotation taking a_e/|a_e| to "up" (0, 0, −1) has the axis
-        // a_e × (0,0,−1) ∝ (−a_y, a_x, 0) and the angle θ with tan θ = t = √(a_x² + a_y²)/(−a_z).
-        let small = a_z < zero && a_z > T::from_f64(-4.0) && hor2 <= T::from_f64(1e-4) * a_z * a_z;
+        // a_e × (0,0,−1) ∝ (−a_y, a_x, 0) and the angle θ with tan θ = |p|, p = (a_x, a_y)/(−a_z).
+        let inv = one / -a_z;
+        let (px, py) = (a_e[0] * inv, a_e[1] * inv);
+        let lim = T::from_f64(0.01);
+        // (ratios, not squares: no underflow of tiny vectors; a saturated or infinite `inv`
+        // fails the test unless the horizontal part is exactly zero, when q = 1 is exact)
+        let small = a_z < zero && px.abs() <= lim && py.abs() <= lim;
         let qc = if small {
             // The steady state (q_acc follows the filtered vector every sample, θ ≲ 1e-3):
-            // q ∝ [1, tan(θ/2) axis] with tan(θ/2)/√(a_x² + a_y²) = 1/(|a_z|(1 + √(1 + t²)))
-            // = (1 − t²/4 + t⁴/8)/(2|a_z|) (next term 5t⁶/64 < 1e-13 relative for t² ≤ 1e-4),
-            // normalised by (1 + x)^(−1/2) = 1 − x/2 + 3x²/8, x = tan²(θ/2) ≤ 2.5e-5 (next term
-            // below 1e-14; `renorm_newton` below removes the rest). No square root.
-            let inv = one / -a_z;
-            let t2 = hor2 * inv * inv;
-            let f = inv * T::HALF * (one - t2 * T::from_f64(0.25) * (one - t2 * T::HALF));
-            let (qx, qy) = (-a_e[1] * f, a_e[0] * f);
+            // q ∝ [1, tan(θ/2) axis] with tan(θ/2)/tan θ = 1/(1 + √(1 + t²)) = (1 − t²/4 + t⁴/8)/2,
+            // t² = |p|² ≤ 2e-4 (next term 5t⁶/64 < 1e-12 relative: an error of the correction
+            // angle, not of the norm), normalised by (1 + x)^(−1/2) = 1 − x/2 + 3x²/8,
+            // x = tan²(θ/2) ≤ 5e-5 (next term below 1e-13; `renorm_newton` below removes the
+            // rest). No square root.
+            let t2 = px * px + py * py;
+            let f = T::HALF * (one - t2 * T::from_f64(0.25) * (one - t2 * T::HALF));
+            let (qx, qy) = (-py * f, px * f);
             let x = qx * qx + qy * qy;
             let r = one - x * T::HALF * (one - x * T::from_f64(0.75));
             Some([r, qx * r, qy * r, zero])
@@ -753,10 +761,10 @@ impl<T: Real> Ahrs<T> {
             mag_used,
             mag_reference: s.mag_ref_valid,
         };
-        if !s.is_valid() {
+        if !h_ok || !s.is_valid() {
+            self.s = backup;
             return Err(Error::Saturated);
         }
-        self.s = s;
         Ok(s.status)
     }
 
