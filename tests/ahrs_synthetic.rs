@@ -681,3 +681,42 @@ fn new_field_replaces_reference_under_rotation() {
         }
     }
 }
+
+/// Regressions found by `fuzz/fuzz_targets/ahrs.rs`: degenerate but valid inputs whose update is
+/// accepted must still leave a unit quaternion (| |q|² − 1 | ≤ 1e-9 + 256ε, the fuzz bound):
+/// a specific force a few LSB long in fixed point (its norm is quantised), a 1e-304 one in
+/// f64 (its squares underflow), a rotation of 12 rad in one step in I8F24 (|h|² saturates) and a
+/// step of 26 days in I32F32 (sin(a)/a loses its relative precision).
+#[test]
+fn degenerate_inputs_keep_a_unit_quaternion() {
+    use attitude::scalar::{I16F16, I32F32};
+    fn check<T: Real>(cfg: &AhrsConfig, gyr: [f64; 3], acc: [f64; 3], dt: f64) {
+        let mut f = Ahrs::<T>::new(cfg).unwrap();
+        let c = |v: [f64; 3]| v.map(T::from_f64);
+        f.update_6d(c(gyr), c(acc), T::from_f64(dt))
+            .expect("accepted");
+        for q in [f.quaternion(), f.quaternion_6d()] {
+            let n2: f64 = q.to_array().iter().map(|x| x.to_f64().powi(2)).sum();
+            let tol = 1e-9 + 256.0 * T::EPSILON_F64;
+            assert!((n2 - 1.0).abs() <= tol, "{}: |q|² = {n2}", T::NAME);
+        }
+    }
+    let g1 = AhrsConfig {
+        gravity: 1.0,
+        ..AhrsConfig::default()
+    };
+    check::<I16F16>(
+        &g1,
+        [24.831, -23.552, -27243.0 / 32768.0],
+        [-1.0 / 32768.0, 0.0, 0.0],
+        0.41985,
+    );
+    check::<f64>(&g1, [-0.001, 1.28, -0.208], [2.848e-304, 0.0, 0.0], 0.39165);
+    check::<I8F24>(
+        &g1,
+        [7709.0 / 32768.0, 32.522, 15.934],
+        [15.934; 3],
+        0.65535,
+    );
+    check::<I32F32>(&g1, [16.705; 3], [-1.8325506e-6; 3], 2261634.51);
+}
