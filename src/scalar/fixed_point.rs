@@ -6,7 +6,7 @@
 //! (overflow checks on) or release builds. The elementary functions come from the integer kernels
 //! in `cordic`.
 
-use super::{cordic, series_x2_limit, Real, SERIES_DENOMINATORS};
+use super::{cordic, series_x2_limit, wide, Real, SERIES_DENOMINATORS};
 use core::cmp::Ordering;
 use core::fmt;
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -41,7 +41,10 @@ const fn format_name(bits: u32, frac: u32) -> &'static str {
 }
 
 macro_rules! fixed_real {
-    ($(#[$doc:meta])* $name:ident, $inner:ident, $leq:ident, $bits:ty, $wide:ty, $uwide:ty, $nbits:literal, $sqrt:path) => {
+    (
+        $(#[$doc:meta])* $name:ident, $inner:ident, $leq:ident, $bits:ty, $wide:ty, $uwide:ty,
+        $nbits:literal, $sqrt:path, $mul:path, $div:path, $smul:path, $umul:path
+    ) => {
         $(#[$doc])*
         #[derive(Clone, Copy, Default)]
         #[repr(transparent)]
@@ -196,15 +199,9 @@ macro_rules! fixed_real {
         impl<F: $leq> Mul for $name<F> {
             type Output = Self;
             /// Round-to-nearest product (ties towards +∞), saturating.
-            #[inline]
+            #[inline(always)]
             fn mul(self, rhs: Self) -> Self {
-                let p = self.to_bits() as $wide * rhs.to_bits() as $wide;
-                let f = F::U32;
-                if f == 0 {
-                    return Self::sat(p);
-                }
-                // |p| ≤ 2^(2n−2): adding the rounding half cannot overflow the wide type.
-                Self::sat((p + (1 << (f - 1))) >> f)
+                Self::from_bits($mul(self.to_bits(), rhs.to_bits(), F::U32))
             }
         }
         impl<F: $leq> Div for $name<F> {
@@ -213,29 +210,7 @@ macro_rules! fixed_real {
             /// `0/0 = 0`.
             #[inline]
             fn div(self, rhs: Self) -> Self {
-                let a = self.to_bits() as $wide;
-                let b = rhs.to_bits() as $wide;
-                if b == 0 {
-                    return match a.cmp(&0) {
-                        Ordering::Greater => Self::MAX,
-                        Ordering::Less => Self::MIN,
-                        Ordering::Equal => Self::from_bits(0),
-                    };
-                }
-                // Work on magnitudes in the unsigned wide type: |a|·2^F < 2^(2n−1).
-                let num = (a.unsigned_abs() as $uwide) << F::U32;
-                let den = b.unsigned_abs() as $uwide;
-                let mut q = num / den;
-                let r = num % den;
-                if r >= den - r {
-                    q += 1;
-                }
-                let neg = (a < 0) != (b < 0);
-                if q > <$bits>::MAX as $uwide + 1 {
-                    return if neg { Self::MIN } else { Self::MAX };
-                }
-                let q = q as $wide;
-                Self::sat(if neg { -q } else { q })
+                Self::from_bits($div(self.to_bits(), rhs.to_bits(), F::U32))
             }
         }
         impl<F: $leq> AddAssign for $name<F> {
@@ -354,10 +329,10 @@ macro_rules! fixed_real {
             }
             #[inline]
             fn hypot(self, y: Self) -> Self {
-                let a = self.to_bits().unsigned_abs() as $uwide;
-                let b = y.to_bits().unsigned_abs() as $uwide;
+                let a = self.to_bits().unsigned_abs();
+                let b = y.to_bits().unsigned_abs();
                 // a², b² < 2^(2n−2)·… ≤ 2^(2n): their sum fits the unsigned wide type.
-                Self::sat($sqrt(a * a + b * b) as $wide)
+                Self::sat($sqrt($umul(a, a) + $umul(b, b)) as $wide)
             }
             #[inline]
             fn dot3_add(c: Self, a: [Self; 3], b: [Self; 3]) -> Self {
@@ -367,7 +342,7 @@ macro_rules! fixed_real {
                 }
                 // Exact products (2F fractional bits) pre-shifted by 2 so four terms cannot
                 // overflow the wide type; the 2 dropped bits are 2^(2−2F), far below one LSB.
-                let p = |x: Self, y: Self| (x.to_bits() as $wide * y.to_bits() as $wide) >> 2;
+                let p = |x: Self, y: Self| $smul(x.to_bits(), y.to_bits()) >> 2;
                 let acc = ((c.to_bits() as $wide) << (f - 2)) + p(a[0], b[0]) + p(a[1], b[1]) + p(a[2], b[2]);
                 let sh = f - 2;
                 let half: $wide = if sh > 0 { 1 << (sh - 1) } else { 0 };
@@ -375,11 +350,11 @@ macro_rules! fixed_real {
             }
             #[inline]
             fn hypot3(x: Self, y: Self, z: Self) -> Self {
-                let a = x.to_bits().unsigned_abs() as $uwide;
-                let b = y.to_bits().unsigned_abs() as $uwide;
-                let c = z.to_bits().unsigned_abs() as $uwide;
+                let a = x.to_bits().unsigned_abs();
+                let b = y.to_bits().unsigned_abs();
+                let c = z.to_bits().unsigned_abs();
                 // each square ≤ 2^(2n−2); three of them < 2^(2n).
-                Self::sat($sqrt(a * a + b * b + c * c) as $wide)
+                Self::sat($sqrt($umul(a, a) + $umul(b, b) + $umul(c, c)) as $wide)
             }
         }
     };
@@ -388,10 +363,75 @@ macro_rules! fixed_real {
 fixed_real!(
     /// Fixed point with 32 bits and `F` fractional bits: a newtype over `fixed::FixedI32<F>`
     /// whose arithmetic rounds to nearest and saturates (see the module docs).
-    Fx32, FixedI32, LeEqU32, i32, i64, u64, 32, cordic::sqrt_round_u64
+    Fx32, FixedI32, LeEqU32, i32, i64, u64, 32, cordic::sqrt_round_u64,
+    wide::mul_round_shift, wide::div_round, wide::smul32, wide::umul32
 );
 fixed_real!(
     /// Fixed point with 64 bits and `F` fractional bits: a newtype over `fixed::FixedI64<F>`
     /// whose arithmetic rounds to nearest and saturates (see the module docs).
-    Fx64, FixedI64, LeEqU64, i64, i128, u128, 64, cordic::sqrt_round_u128
+    Fx64, FixedI64, LeEqU64, i64, i128, u128, 64, cordic::sqrt_round_u128,
+    mul_round_shift_i128, div_round_i128, smul64, umul64
 );
+
+/// Saturates an `i128` to `i64`.
+#[inline(always)]
+const fn sat_i128(v: i128) -> i64 {
+    if v > i64::MAX as i128 {
+        i64::MAX
+    } else if v < i64::MIN as i128 {
+        i64::MIN
+    } else {
+        v as i64
+    }
+}
+
+/// [`Fx64`] product with `f ≤ 64` fractional bits: `sat((a·b + 2^(f−1)) >> f)` on `i128` (round
+/// to nearest, ties towards +∞); `|a·b| ≤ 2^126`, so adding the half cannot overflow.
+#[inline(always)]
+const fn mul_round_shift_i128(a: i64, b: i64, f: u32) -> i64 {
+    let p = a as i128 * b as i128;
+    if f == 0 {
+        return sat_i128(p);
+    }
+    sat_i128((p + (1 << (f - 1))) >> f)
+}
+
+/// [`Fx64`] quotient: `round(a·2^f / b)` (ties away from zero) on the magnitudes in `u128`
+/// (`|a|·2^f < 2^127`), saturated; `a/0` is the rail of the sign of `a`, `0/0 = 0`.
+#[inline(always)]
+const fn div_round_i128(a: i64, b: i64, f: u32) -> i64 {
+    if b == 0 {
+        return if a > 0 {
+            i64::MAX
+        } else if a < 0 {
+            i64::MIN
+        } else {
+            0
+        };
+    }
+    let num = (a.unsigned_abs() as u128) << f;
+    let den = b.unsigned_abs() as u128;
+    let mut q = num / den;
+    let r = num % den;
+    if r >= den - r {
+        q += 1;
+    }
+    let neg = (a < 0) != (b < 0);
+    if q > i64::MAX as u128 + 1 {
+        return if neg { i64::MIN } else { i64::MAX };
+    }
+    let q = q as i128;
+    sat_i128(if neg { -q } else { q })
+}
+
+/// Exact signed 64×64→128 product.
+#[inline(always)]
+const fn smul64(a: i64, b: i64) -> i128 {
+    a as i128 * b as i128
+}
+
+/// Exact unsigned 64×64→128 product.
+#[inline(always)]
+const fn umul64(a: u64, b: u64) -> u128 {
+    a as u128 * b as u128
+}

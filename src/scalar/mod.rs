@@ -27,6 +27,7 @@
 mod cordic;
 mod fixed_point;
 mod float;
+pub mod wide;
 
 pub use fixed_point::{Fx32, Fx64, I16F16, I16F48, I32F32, I4F28, I8F24};
 
