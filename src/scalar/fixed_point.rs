@@ -199,7 +199,10 @@ macro_rules! fixed_real {
         impl<F: $leq> Mul for $name<F> {
             type Output = Self;
             /// Round-to-nearest product (ties towards +∞), saturating.
-            #[inline(always)]
+            // Inlined everywhere on ARMv6-M (the call costs a fifth of the product there; +2 KB
+            // of flash for the I8F24 replay); elsewhere forcing it measured slower (M3, M4F).
+            #[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline(always))]
+            #[cfg_attr(not(all(target_arch = "arm", not(target_has_atomic = "32"))), inline)]
             fn mul(self, rhs: Self) -> Self {
                 Self::from_bits($mul(self.to_bits(), rhs.to_bits(), F::U32))
             }

@@ -237,15 +237,24 @@ const RECIP_SEED: [u16; 256] = {
 
 /// One Newton step `y ← y·(2 − z·y)` for `y = 1 + w/2³²` and `z = d/2³²`, on integers: with
 /// `E = 2⁶⁴ − d·(2³² + w)` (exact modulo 2⁶⁴ and small, so exact as `i64`),
-/// `w ← w + ⌊E/2³²⌋ + ⌊w·⌊E/2³²⌋/2³²⌋`, clamped to `[0, 2³² − 1]`. `|E| < 2⁶³` needs the error
+/// `w ← w + ⌊E/2³²⌋ + w·⌊E/2³²⌋/2³²`, clamped to `[0, 2³² − 1]`. `|E| < 2⁶³` needs the error
 /// of `w` below 2³¹ units, which the seed guarantees.
+///
+/// `COARSE` (the first step, `|⌊E/2³²⌋| ≤ 2²⁴·(1 + 2⁻⁷)` after the seed) forms the last product
+/// from `⌊w/2¹⁸⌋·⌊E/2⁴⁰⌋` (below 2³¹ in magnitude: one 32-bit multiply), off by at most ~2¹⁰
+/// units: far below the ~2¹⁶ units the step leaves anyway. The second step uses the exact
+/// product.
 #[inline(always)]
-const fn newton_recip_step(d: u32, w: u32) -> u32 {
+const fn newton_recip_step<const COARSE: bool>(d: u32, w: u32) -> u32 {
     let dw = umul32(d, w);
     let e = (((1u64 << 32) - d as u64) << 32).wrapping_sub(dw) as i64;
     let eh = (e >> 32) as i32;
-    // w·eh/2^32 with w < 2^32 unsigned: (w/2)·eh/2^31.
-    let corr = smul32((w >> 1) as i32, eh) >> 31;
+    let corr = if COARSE {
+        (((w >> 18) as i32).wrapping_mul(eh >> 8) >> 6) as i64
+    } else {
+        // w·eh/2^32 with w < 2^32 unsigned: (w/2)·eh/2^31.
+        smul32((w >> 1) as i32, eh) >> 31
+    };
     let w = w as i64 + eh as i64 + corr;
     if w < 0 {
         0
@@ -278,8 +287,8 @@ pub const fn reciprocal_u32(d: u32) -> u32 {
         return u32::MAX;
     }
     let seed = RECIP_SEED[((d >> 23) & 0xFF) as usize] as u32;
-    let w = newton_recip_step(d, seed << 16);
-    let mut v = newton_recip_step(d, w);
+    let w = newton_recip_step::<true>(d, seed << 16);
+    let mut v = newton_recip_step::<false>(d, w);
     // E = 2^64 − 1 − d·2^32 − d·v, exact as i64 for |v − v_true| < 2^31.
     let mut e = (((1u64 << 32) - d as u64) << 32)
         .wrapping_sub(1)
