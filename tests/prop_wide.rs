@@ -192,6 +192,47 @@ fn reciprocal_exhaustive() {
     }
 }
 
+/// The integer square root against `u64::isqrt` on edge values: 0, powers of two and their
+/// neighbours, perfect squares `q²` and `q² ± 1` for `q` around every power of two, `u64::MAX`.
+#[test]
+fn isqrt_edges() {
+    let mut ns = vec![0u64, 1, 2, 3, u64::MAX, u64::MAX - 1];
+    for k in 0..64 {
+        let p = 1u64 << k;
+        ns.extend([p, p - 1, p + 1]);
+    }
+    for k in 0..32 {
+        for q in [(1u64 << k) - 1, 1 << k, (1 << k) + 1, (3u64 << k) / 2] {
+            let sq = q * q;
+            ns.extend([sq, sq.wrapping_sub(1), sq + 1, sq + 2 * q, sq + 2 * q + 1]);
+        }
+    }
+    for q in [u32::MAX as u64, u32::MAX as u64 - 1] {
+        ns.extend([q * q, q * q - 1, q * q + 1]);
+    }
+    for n in ns {
+        assert_eq!(wide::isqrt_u64_newton(n), n.isqrt(), "n = {n}");
+        assert_eq!(wide::isqrt_u64(n), n.isqrt(), "n = {n} (dispatch)");
+    }
+}
+
+/// The integer square root on a dense sweep of the normalised range `[2⁶², 2⁶⁴)` (4 million
+/// points crossing every seed interval at many offsets, each also shifted right by 1 to 40 bits,
+/// so both parities of the normalising shift and small inputs are covered).
+#[test]
+fn isqrt_sweep() {
+    let step = (3u64 << 62) / (1 << 22) + 1;
+    let mut m = 1u64 << 62;
+    let mut j = 0u32;
+    while let Some(next) = m.checked_add(step) {
+        let n = m >> (j % 41);
+        assert_eq!(wide::isqrt_u64_newton(n), n.isqrt(), "n = {n}");
+        assert_eq!(wide::isqrt_u64_newton(m), m.isqrt(), "m = {m}");
+        m = next;
+        j += 1;
+    }
+}
+
 fn config() -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES")
         .ok()
@@ -214,6 +255,16 @@ proptest! {
     #[test]
     fn random_reciprocal(d in (1u32 << 31)..=u32::MAX) {
         prop_assert_eq!(wide::reciprocal_u32(d), recip_ref(d));
+    }
+
+    #[test]
+    fn random_isqrt(x in any::<u64>(), k in 0u32..64, e in -2i64..=2) {
+        let n = x >> k;
+        prop_assert_eq!(wide::isqrt_u64_newton(n), n.isqrt(), "n = {}", n);
+        // next to a perfect square
+        let q = (x >> 32) >> (k / 2);
+        let n = (q * q).wrapping_add(e as u64);
+        prop_assert_eq!(wide::isqrt_u64_newton(n), n.isqrt(), "n = {}", n);
     }
 
     #[test]

@@ -52,9 +52,10 @@ const fn iterations(frac: u32) -> usize {
 /// `round(sqrt(n))` for `n < 2^64`.
 #[inline]
 pub(crate) fn sqrt_round_u64(n: u64) -> u64 {
-    let r = n.isqrt();
-    // (r + 1/2)² = r² + r + 1/4: round up when n − r² > r.
-    if n - r * r > r {
+    let r = super::wide::isqrt_u64(n);
+    // (r + 1/2)² = r² + r + 1/4: round up when n − r² > r. r < 2^32, so r² is a 32×32→64
+    // product (four 16-bit multiplies on ARMv6-M instead of a call to __aeabi_lmul).
+    if n - super::wide::umul32(r as u32, r as u32) > r {
         r + 1
     } else {
         r

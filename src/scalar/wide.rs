@@ -380,3 +380,87 @@ pub const fn div_round(a: i32, b: i32, f: u32) -> i32 {
         div_round_i64(a, b, f)
     }
 }
+
+/// `RSQRT_SEED[i] ≈ 2¹⁵/√z` at the midpoint `z = (64 + i + ½)/256` of the `i`-th of 192 intervals
+/// of `[¼, 1)`: the start of [`isqrt_u64_newton`], within `2⁻⁷` of `1/√z` on the interval.
+const RSQRT_SEED: [u16; 192] = {
+    let mut t = [0u16; 192];
+    let mut i = 0;
+    while i < 192 {
+        // 2·2^15/√z_mid = √(2^41 / (129 + 2i)), then halved with rounding
+        let x = (1u64 << 41) / (129 + 2 * i as u64);
+        t[i] = x.isqrt().div_ceil(2) as u16;
+        i += 1;
+    }
+    t
+};
+
+/// `⌊√n⌋` for any `u64` with 32-bit multiplies only (no division): an exact integer square root.
+///
+/// `n` is normalised by an even shift to `m = n·4^k ∈ [2⁶², 2⁶⁴)` (`z = m/2⁶⁴ ∈ [¼, 1)`); a
+/// 192-entry seed for `1/√z` (error ≤ 2⁻⁷), one Newton step `y ← y(3 − z y²)/2` in 16-bit
+/// precision (error ≈ 2⁻¹³), `s = z·y`, two Heron steps `s ← s + (m − s²)·y/2` (errors ≈ 2⁻²⁵,
+/// then below a few units), `r = ⌊s/2^k⌋`, and an exact correction until `r² ≤ n < (r + 1)²`.
+///
+/// ```
+/// use attitude::scalar::wide::isqrt_u64_newton;
+/// for n in [0u64, 1, 2, 3, 4, 99, 1 << 62, (1 << 62) - 1, u64::MAX] {
+///     assert_eq!(isqrt_u64_newton(n), n.isqrt());
+/// }
+/// ```
+pub const fn isqrt_u64_newton(n: u64) -> u64 {
+    if n == 0 {
+        return 0;
+    }
+    let k = n.leading_zeros() / 2;
+    let m = n << (2 * k);
+    let y0 = RSQRT_SEED[((m >> 56) - 64) as usize] as u32; // Q15
+    let t = ((m >> 48) as u32).wrapping_mul(y0.wrapping_mul(y0) >> 16); // z·y0², Q30
+    let y1 = y0.wrapping_mul((3u32 << 30).wrapping_sub(t) >> 16); // y0(3 − t)/2, Q30
+    let mut s = (umul32((m >> 32) as u32, y1) >> 30) as i64; // √z, Q32
+    let mut i = 0;
+    while i < 2 {
+        let sc = if s > u32::MAX as i64 {
+            u32::MAX
+        } else if s < 0 {
+            0
+        } else {
+            s as u32
+        };
+        // (m − s²)/2^32: |m − s²| ≈ 2·2^64·(relative error of s), far below 2^63.
+        let d = ((m.wrapping_sub(umul32(sc, sc)) as i64) >> 32) as i32;
+        // Δs = d·y/2 with y = y1/2^30: d·(y1/2)/2^30.
+        s = sc as i64 + (smul32(d, (y1 >> 1) as i32) >> 30);
+        i += 1;
+    }
+    let s = if s > u32::MAX as i64 {
+        u32::MAX
+    } else if s < 0 {
+        0
+    } else {
+        s as u32
+    };
+    let mut r = (s >> k) as u64;
+    let mut rr = umul32(r as u32, r as u32);
+    while rr > n {
+        rr -= 2 * r - 1;
+        r -= 1;
+    }
+    while r < u32::MAX as u64 && rr + 2 * r < n {
+        // (r + 1)² = rr + 2r + 1 ≤ n
+        rr += 2 * r + 1;
+        r += 1;
+    }
+    r
+}
+
+/// `⌊√n⌋`: [`u64::isqrt`], or [`isqrt_u64_newton`] on targets without a long multiply (where the
+/// former divides). Same value on every target.
+#[inline(always)]
+pub const fn isqrt_u64(n: u64) -> u64 {
+    if NO_LONG_MUL {
+        isqrt_u64_newton(n)
+    } else {
+        n.isqrt()
+    }
+}
