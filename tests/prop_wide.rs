@@ -233,6 +233,30 @@ fn isqrt_sweep() {
     }
 }
 
+/// The leading-zero counts on every power of two, its neighbours and random patterns below it.
+#[test]
+fn leading_zeros_all_magnitudes() {
+    let mut x = 0x9E37_79B9_7F4A_7C15u64;
+    for k in 0..64 {
+        for _ in 0..64 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            for v in [
+                (1u64 << k) | (x >> (64 - k.max(1))),
+                (1u64 << k) - 1,
+                1u64 << k,
+            ] {
+                assert_eq!(wide::leading_zeros_u64(v), v.leading_zeros(), "{v:#x}");
+                let w = v as u32;
+                assert_eq!(wide::leading_zeros_u32(w), w.leading_zeros(), "{w:#x}");
+            }
+        }
+    }
+    assert_eq!(wide::leading_zeros_u32(0), 32);
+    assert_eq!(wide::leading_zeros_u64(0), 64);
+}
+
 fn config() -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES")
         .ok()

@@ -220,6 +220,48 @@ pub const fn div_round_i64(a: i32, b: i32, f: u32) -> i32 {
     sat_i64(if neg { -q } else { q })
 }
 
+/// `x.leading_zeros()` by a five-step binary search, for the kernels above that run where there
+/// is no long multiply (ARMv6-M has no `CLZ` either: this is about 20 instructions, the
+/// `__clzsi2` that `leading_zeros` calls there about twice that). Same value on every target.
+#[inline(always)]
+pub const fn leading_zeros_u32(x: u32) -> u32 {
+    if x == 0 {
+        return 32;
+    }
+    let (mut x, mut n) = (x, 0);
+    if x >> 16 == 0 {
+        n += 16;
+        x <<= 16;
+    }
+    if x >> 24 == 0 {
+        n += 8;
+        x <<= 8;
+    }
+    if x >> 28 == 0 {
+        n += 4;
+        x <<= 4;
+    }
+    if x >> 30 == 0 {
+        n += 2;
+        x <<= 2;
+    }
+    if x >> 31 == 0 {
+        n += 1;
+    }
+    n
+}
+
+/// `x.leading_zeros()` for `u64` from [`leading_zeros_u32`] of its words. Same value.
+#[inline(always)]
+pub const fn leading_zeros_u64(x: u64) -> u32 {
+    let hi = (x >> 32) as u32;
+    if hi != 0 {
+        leading_zeros_u32(hi)
+    } else {
+        32 + leading_zeros_u32(x as u32)
+    }
+}
+
 /// `RECIP_SEED[i] ≈ 2¹⁶·(1/z − 1)` at the midpoint `z = (256 + i + ½)/512` of the `i`-th of 256
 /// intervals of `[½, 1)`: the start of the Newton iteration of [`reciprocal_u32`], within
 /// `2⁻⁸` of `1/z − 1` on the whole interval.
@@ -328,7 +370,7 @@ const fn div_2by1_preinv(u1: u32, u0: u32, d: u32, v: u32) -> (u32, u32) {
 /// zeros, then [`reciprocal_u32`] and a 2/1 division (remainder scaled back).
 #[inline(never)]
 const fn udiv_q31(n: u64, d: u32) -> (u32, u32) {
-    let s = d.leading_zeros();
+    let s = leading_zeros_u32(d);
     let (dn, nn) = (d << s, n << s); // nn < dn·2^31 < 2^63
     let (q, r) = div_2by1_preinv((nn >> 32) as u32, nn as u32, dn, reciprocal_u32(dn));
     (q, r >> s)
@@ -412,7 +454,7 @@ pub const fn isqrt_u64_newton(n: u64) -> u64 {
     if n == 0 {
         return 0;
     }
-    let k = n.leading_zeros() / 2;
+    let k = leading_zeros_u64(n) / 2;
     let m = n << (2 * k);
     let y0 = RSQRT_SEED[((m >> 56) - 64) as usize] as u32; // Q15
     let t = ((m >> 48) as u32).wrapping_mul(y0.wrapping_mul(y0) >> 16); // z·y0², Q30
