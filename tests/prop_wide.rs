@@ -1,5 +1,5 @@
-//! The 32-bit fixed-point kernels of `attitude::scalar::wide` that replace the `i64` product and
-//! division on targets without a long multiply (ARMv6-M) return **the same bits** as the `i64`
+//! The 32-bit fixed-point kernels of `attitude::scalar::wide` that replace the `i64` product,
+//! division and square root on ARMv6-M (and the product on the other ARM targets) return **the same bits** as the `i64`
 //! formulas, for every `F` in `0..=32`, on raw bit patterns. Oracles: `a as i64 * b as i64`
 //! (products) and the plain `i64`/`u64` formulas `wide::mul_round_shift_i64`,
 //! `wide::div_round_i64` (which are what `Fx32` computes on every other target). The comparison
@@ -74,6 +74,11 @@ fn check_mul(a: i32, b: i32) {
             wide::mul_round_shift_by_halves(a, b, f),
             want,
             "{a} * {b}, F = {f}"
+        );
+        assert_eq!(
+            wide::mul_round_shift_clamp(a, b, f),
+            want,
+            "{a} * {b}, F = {f} (clamp)"
         );
         assert_eq!(
             wide::mul_round_shift(a, b, f),
@@ -248,6 +253,10 @@ fn leading_zeros_all_magnitudes() {
                 1u64 << k,
             ] {
                 assert_eq!(wide::leading_zeros_u64(v), v.leading_zeros(), "{v:#x}");
+                assert_eq!(
+                    wide::leading_zeros_u32_search(v as u32),
+                    (v as u32).leading_zeros()
+                );
                 let w = v as u32;
                 assert_eq!(wide::leading_zeros_u32(w), w.leading_zeros(), "{w:#x}");
             }

@@ -1,25 +1,30 @@
 //! Integer kernels of the 32-bit fixed-point arithmetic ([`Fx32`](super::Fx32)).
 //!
-//! [`Fx32`](super::Fx32)'s product is `sat((a·b + 2^(F−1)) >> F)` and its quotient
-//! `sat(round(a·2^F / b))`, both on a 64-bit intermediate. Where the instruction set has a
-//! 32×32→64 multiply (`SMULL`, `IMUL`) and a fast 64-bit division that is the best code, and
-//! [`mul_round_shift`] / [`div_round`] are the plain `i64` formulas ([`mul_round_shift_i64`],
-//! [`div_round_i64`]). ARMv6-M (Cortex-M0/M0+/M1, `thumbv6m-none-eabi`) has neither: `MULS`
-//! keeps only the low 32 bits and there is no divide instruction, so an `i64` product is a call
-//! to `__aeabi_lmul` (a 64×64 multiply) and the quotient a call to `__aeabi_uldivmod` (a
-//! general 64/64 division). There the kernels use [`mul_round_shift_by_halves`] (four 16×16→32
-//! `MULS`, the rounding and the saturation on 32-bit words) and [`div_round_by_reciprocal`] (a
-//! 64/32 division by a Newton reciprocal, for only the 31 quotient bits that can survive
-//! saturation).
+//! [`Fx32`](super::Fx32)'s product is `sat((a·b + 2^(F−1)) >> F)`, its quotient
+//! `sat(round(a·2^F / b))`, both on a 64-bit intermediate, and its square roots need `⌊√n⌋` of
+//! a `u64`. On x86-64 and the like (a 32×32→64 multiply and a fast 64-bit division) the best code
+//! is the plain formulas: [`mul_round_shift_i64`], [`div_round_i64`], `u64::isqrt`.
+//! On ARM microcontrollers they are not:
 //!
-//! Every variant returns the same bits as the `i64` formula for every input and every `F` in
+//! * ARMv6-M (Cortex-M0/M0+/M1, `thumbv6m-none-eabi`) has no long multiply (`MULS` keeps the low
+//!   32 bits), no divide and no `CLZ`: an `i64` product calls `__aeabi_lmul` (64×64), a quotient
+//!   `__aeabi_uldivmod` (64/64), `isqrt` divides. There the product is
+//!   [`mul_round_shift_by_halves`] (four 16×16→32 `MULS`, rounding and saturation on words).
+//! * ARMv7-M (M3, M4) has `SMULL` but no 64-bit divide; the `i64` saturation compiles to two
+//!   64-bit compares. There the product is [`mul_round_shift_clamp`] (`SMLAL` and `SSAT`).
+//! * On both, the quotient is [`div_round_by_reciprocal`] (a 64/32 division by a Newton
+//!   reciprocal, for only the 31 quotient bits that can survive saturation) and the square root
+//!   [`isqrt_u64_newton`] (Newton reciprocal square root, exact correction): multiplies only.
+//!
+//! Every variant returns the same bits as the plain formula for every input and every `F` in
 //! `0..=32` (integer arithmetic, no approximation); `tests/prop_wide.rs` checks that on random and
-//! structured raw bit patterns. The choice is made with
-//! `cfg(all(target_arch = "arm", not(target_has_atomic = "32")))`: on stable Rust the ARM
+//! structured raw bit patterns (and the reciprocal on all 2³¹ normalised divisors, an ignored
+//! test). The choice is `cfg`-based: `target_arch = "arm"` for ARM, and "no long multiply" is
+//! `all(target_arch = "arm", not(target_has_atomic = "32"))`: on stable Rust the ARM
 //! architecture-version features cannot be tested, and the ARM targets without 32-bit atomics
 //! are the Thumb-1 ones (ARMv6-M, ARMv4T/v5TE), plus ARMv4T/v5TE in ARM mode, which have `SMULL`
 //! and merely run the portable code (same results). ARMv8-M Baseline (`thumbv8m.base`, no
-//! `SMULL` either) has atomics and keeps the `i64` formulas.
+//! `SMULL` either) has atomics and gets the ARMv7-M choice (same results, not measured).
 //!
 //! # Example
 //! ```
@@ -180,12 +185,45 @@ pub const fn mul_round_shift_by_halves(a: i32, b: i32, f: u32) -> i32 {
     }
 }
 
-/// The fixed-point product of [`Fx32`](super::Fx32): [`mul_round_shift_i64`], or
-/// [`mul_round_shift_by_halves`] on targets without a long multiply. Same bits everywhere.
+/// [`mul_round_shift_i64`] for targets with a 32×32→64 multiply, shaped for ARM: `p + half` in
+/// one multiply-accumulate (`SMLAL`), then for `1 ≤ f ≤ 31` the high word `h` clamped to the `f`
+/// signed bits it may use (`SSAT`): if the clamp changes nothing the result is
+/// `(h << (32 − f)) | (lo >> f)`, else the clamped `h` is the rail's top bits
+/// (`−2^(f−1) << (32−f) = MIN`, `(2^(f−1) − 1) << (32−f) | (2^(32−f) − 1) = MAX`).
+/// `f = 0` and `f = 32` use the plain formula.
+#[inline(always)]
+pub const fn mul_round_shift_clamp(a: i32, b: i32, f: u32) -> i32 {
+    if f == 0 || f >= 32 {
+        return mul_round_shift_i64(a, b, f);
+    }
+    // |a·b| ≤ 2^62: adding the half cannot overflow.
+    let p = a as i64 * b as i64 + (1 << (f - 1));
+    let (hi, lo) = ((p >> 32) as i32, p as u32);
+    let lim = 1i32 << (f - 1);
+    let c = if hi < -lim {
+        -lim
+    } else if hi > lim - 1 {
+        lim - 1
+    } else {
+        hi
+    };
+    if c == hi {
+        (((hi as u32) << (32 - f)) | (lo >> f)) as i32
+    } else {
+        let fill = if hi < 0 { 0 } else { (1u32 << (32 - f)) - 1 };
+        (((c as u32) << (32 - f)) | fill) as i32
+    }
+}
+
+/// The fixed-point product of [`Fx32`](super::Fx32): [`mul_round_shift_by_halves`] on targets
+/// without a long multiply, [`mul_round_shift_clamp`] on the other ARM targets (M3, M4),
+/// [`mul_round_shift_i64`] elsewhere. Same bits everywhere.
 #[inline(always)]
 pub const fn mul_round_shift(a: i32, b: i32, f: u32) -> i32 {
     if NO_LONG_MUL {
         mul_round_shift_by_halves(a, b, f)
+    } else if cfg!(target_arch = "arm") {
+        mul_round_shift_clamp(a, b, f)
     } else {
         mul_round_shift_i64(a, b, f)
     }
@@ -220,11 +258,21 @@ pub const fn div_round_i64(a: i32, b: i32, f: u32) -> i32 {
     sat_i64(if neg { -q } else { q })
 }
 
-/// `x.leading_zeros()` by a five-step binary search, for the kernels above that run where there
-/// is no long multiply (ARMv6-M has no `CLZ` either: this is about 20 instructions, the
-/// `__clzsi2` that `leading_zeros` calls there about twice that). Same value on every target.
+/// `x.leading_zeros()`: the native count, or [`leading_zeros_u32_search`] on targets without a
+/// long multiply (ARMv6-M has no `CLZ` either). Same value on every target.
 #[inline(always)]
 pub const fn leading_zeros_u32(x: u32) -> u32 {
+    if NO_LONG_MUL {
+        leading_zeros_u32_search(x)
+    } else {
+        x.leading_zeros()
+    }
+}
+
+/// `x.leading_zeros()` by a five-step binary search: about 20 instructions on ARMv6-M, where
+/// `leading_zeros` calls `__clzsi2` (about twice that).
+#[inline(always)]
+pub const fn leading_zeros_u32_search(x: u32) -> u32 {
     if x == 0 {
         return 32;
     }
@@ -416,7 +464,7 @@ pub const fn div_round_by_reciprocal(a: i32, b: i32, f: u32) -> i32 {
 /// instruction either). Same bits everywhere.
 #[inline(always)]
 pub const fn div_round(a: i32, b: i32, f: u32) -> i32 {
-    if NO_LONG_MUL {
+    if NO_LONG_MUL || cfg!(target_arch = "arm") {
         div_round_by_reciprocal(a, b, f)
     } else {
         div_round_i64(a, b, f)
@@ -500,7 +548,7 @@ pub const fn isqrt_u64_newton(n: u64) -> u64 {
 /// former divides). Same value on every target.
 #[inline(always)]
 pub const fn isqrt_u64(n: u64) -> u64 {
-    if NO_LONG_MUL {
+    if NO_LONG_MUL || cfg!(target_arch = "arm") {
         isqrt_u64_newton(n)
     } else {
         n.isqrt()
