@@ -3,8 +3,35 @@
 
 use super::{series_x2_limit, Real, SERIES_DENOMINATORS};
 
+/// Does the target do floating-point arithmetic in hardware (so an FPU operation is cheaper than
+/// a few integer ones)? Only a speed choice: results are the same either way.
+const HARD_FLOAT: bool = cfg!(any(
+    target_arch = "x86_64",
+    target_arch = "x86",
+    target_arch = "aarch64",
+    all(target_arch = "arm", target_abi = "eabihf")
+));
+
+macro_rules! all_finite {
+    ($t:ty, $fpu:ident, $bits:ident) => {
+        /// All finite, by FPU arithmetic: `Σ (x − x) == 0`.
+        #[inline]
+        fn $fpu(xs: &[$t]) -> bool {
+            xs.iter().fold(0.0, |a, &x| a + (x - x)) == 0.0
+        }
+        /// All finite, by integer operations on the bits: `min ((bits & E) ^ E) != 0`.
+        #[inline]
+        fn $bits(xs: &[$t]) -> bool {
+            let e = <$t>::INFINITY.to_bits();
+            xs.iter().fold(e, |m, &x| m.min((x.to_bits() & e) ^ e)) != 0
+        }
+    };
+}
+all_finite!(f64, all_finite_fpu_f64, all_finite_bits_f64);
+all_finite!(f32, all_finite_fpu_f32, all_finite_bits_f32);
+
 macro_rules! float_real {
-    ($t:ty, $name:literal, $sqrt:path, $sincos:path, $atan2:path, $asin:path, $acos:path, $hypot:path) => {
+    ($t:ty, $name:literal, $sqrt:path, $sincos:path, $atan2:path, $asin:path, $acos:path, $hypot:path, $fpu:ident, $bits:ident) => {
         impl Real for $t {
             const NAME: &'static str = $name;
             const EPSILON_F64: f64 = <$t>::EPSILON as f64;
@@ -104,11 +131,19 @@ macro_rules! float_real {
                 let (a, b, c) = (x / m, y / m, z / m);
                 m * $sqrt(a * a + b * b + c * c)
             }
-            /// Branch-free: `x − x` is `+0` for a finite `x` and NaN otherwise, so the sum of
-            /// those is zero exactly when every element is finite.
+            /// Branch-free. With a floating-point unit: `x − x` is `+0` for a finite `x` and NaN
+            /// otherwise, so the sum of those is zero exactly when every element is finite (two
+            /// FPU operations per element). Without one (soft float, where each operation is a
+            /// library call): the smallest `(bits & E) ^ E` over the elements, `E` the exponent
+            /// mask, is zero exactly when some exponent is all ones (an infinity or a NaN).
+            /// Both give the answer of checking each element.
             #[inline]
             fn all_valid(xs: &[Self]) -> bool {
-                xs.iter().fold(0.0, |a, &x| a + (x - x)) == 0.0
+                if HARD_FLOAT {
+                    $fpu(xs)
+                } else {
+                    $bits(xs)
+                }
             }
         }
     };
@@ -122,7 +157,9 @@ float_real!(
     libm::atan2,
     libm::asin,
     libm::acos,
-    libm::hypot
+    libm::hypot,
+    all_finite_fpu_f64,
+    all_finite_bits_f64
 );
 float_real!(
     f32,
@@ -132,12 +169,49 @@ float_real!(
     libm::atan2f,
     libm::asinf,
     libm::acosf,
-    libm::hypotf
+    libm::hypotf,
+    all_finite_fpu_f32,
+    all_finite_bits_f32
 );
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Both forms of `all_valid` (FPU sum and integer bit test) agree with checking each element
+    /// on every special value, alone and mixed with ordinary ones.
+    #[test]
+    fn all_valid_both_forms() {
+        let sp64 = [
+            0.0,
+            -0.0,
+            1.0,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        for &a in &sp64 {
+            for &b in &sp64 {
+                for xs in [[a, b, 1.0], [1.0, a, b], [f64::MAX, a, b]] {
+                    let want = xs.iter().all(|x| x.is_finite());
+                    assert_eq!(all_finite_fpu_f64(&xs), want, "{xs:?}");
+                    assert_eq!(all_finite_bits_f64(&xs), want, "{xs:?}");
+                    assert_eq!(<f64 as Real>::all_valid(&xs), want);
+                    let ys = xs.map(|x| x as f32);
+                    let want = ys.iter().all(|x| x.is_finite());
+                    assert_eq!(all_finite_fpu_f32(&ys), want, "{ys:?}");
+                    assert_eq!(all_finite_bits_f32(&ys), want, "{ys:?}");
+                    assert_eq!(<f32 as Real>::all_valid(&ys), want);
+                }
+            }
+        }
+        assert!(all_finite_fpu_f32(&[]) && all_finite_bits_f32(&[]));
+    }
 
     #[test]
     fn float_fallbacks() {
