@@ -1,7 +1,8 @@
 //! Shared by the benches: a slice of BROAD trial 02 (`tests/data/broad`), from the start of the
 //! movement phase, and a warmed-up filter (it has run over the initial rest and settled).
 
-use attitude::ahrs::{Ahrs, AhrsConfig};
+use attitude::ahrs::{Ahrs, AhrsConfig, Status};
+use attitude::Error;
 use attitude::Real;
 use std::io::{BufRead, BufReader};
 
@@ -49,11 +50,17 @@ pub fn setup<T: Real>(nine: bool, count: usize) -> (Ahrs<T>, Vec<Sample<T>>, T) 
     let dt = T::from_f64(0.0035);
     let mut f = Ahrs::<T>::new(&AhrsConfig::default()).unwrap();
     for s in &all[..MOVEMENT_START] {
-        if nine {
-            f.update(s.0, s.1, s.2, dt).unwrap();
-        } else {
-            f.update_6d(s.0, s.1, dt).unwrap();
-        }
+        step(&mut f, nine, s, dt).unwrap();
     }
     (f, all[MOVEMENT_START..].to_vec(), dt)
+}
+
+/// One update of `f` with sample `s`: 9D ([`Ahrs::update`]) or 6D ([`Ahrs::update_6d`]).
+#[inline(always)]
+pub fn step<T: Real>(f: &mut Ahrs<T>, nine: bool, s: &Sample<T>, dt: T) -> Result<Status, Error> {
+    if nine {
+        f.update(s.0, s.1, s.2, dt)
+    } else {
+        f.update_6d(s.0, s.1, dt)
+    }
 }

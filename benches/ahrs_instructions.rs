@@ -23,16 +23,7 @@ type Setup<T> = (Ahrs<T>, Vec<ahrs_data::Sample<T>>, T);
 fn run<T: Real>(nine: bool, (mut f, data, dt): Setup<T>) -> T {
     let mut acc = T::zero();
     for s in &data {
-        let r = if nine {
-            f.update(
-                black_box(s.0),
-                black_box(s.1),
-                black_box(s.2),
-                black_box(dt),
-            )
-        } else {
-            f.update_6d(black_box(s.0), black_box(s.1), black_box(dt))
-        };
+        let r = ahrs_data::step(&mut f, nine, &black_box(*s), black_box(dt));
         let _ = black_box(r);
         acc += black_box(f.quaternion()).w;
     }

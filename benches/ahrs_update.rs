@@ -32,16 +32,7 @@ fn bench_type<T: Real>(c: &mut Criterion) {
                 }
                 let s = &data[i % N];
                 i += 1;
-                let r = if nine {
-                    f.update(
-                        black_box(s.0),
-                        black_box(s.1),
-                        black_box(s.2),
-                        black_box(dt),
-                    )
-                } else {
-                    f.update_6d(black_box(s.0), black_box(s.1), black_box(dt))
-                };
+                let r = ahrs_data::step(&mut f, nine, &black_box(*s), black_box(dt));
                 let _ = black_box(r);
                 black_box(f.quaternion())
             })
@@ -66,11 +57,7 @@ fn bench_pass<T: Real>(c: &mut Criterion) {
                 let mut f = black_box(f0);
                 let mut out = [T::zero(); 4];
                 for s in &data {
-                    let r = if nine {
-                        f.update(s.0, s.1, s.2, dt)
-                    } else {
-                        f.update_6d(s.0, s.1, dt)
-                    };
+                    let r = ahrs_data::step(&mut f, nine, s, dt);
                     let q = f.quaternion();
                     // consume every result (as a replay writing its output would)
                     if r.is_ok() {

@@ -671,11 +671,10 @@ impl<T: Real> Ahrs<T> {
             let m_e = qrot(&q6, &mu);
             let hh = (m_e[0] * m_e[0] + m_e[1] * m_e[1]).sqrt();
             let cur: MagRef<T> = [mn, hh, m_e[2]];
-            let close = |r: MagRef<T>| mag_close(&cur, &r, c);
             let k_ref = (dt * c.inv_tau_mag_ref).min(one);
             let mut dist = s.status.mag_disturbed;
             if s.mag_ref_valid {
-                if close(s.mag_ref) {
+                if mag_close(&cur, &s.mag_ref, c) {
                     s.undist_t = (s.undist_t + dt).min(c.mag_min_undist_t);
                     if s.undist_t >= c.mag_min_undist_t {
                         dist = false;
@@ -689,7 +688,7 @@ impl<T: Real> Ahrs<T> {
                 dist = false;
             }
             // candidate for a (new) reference
-            if s.cand[0] > zero && close(s.cand) {
+            if s.cand[0] > zero && mag_close(&cur, &s.cand, c) {
                 let g2 = dot3(&s.gyr_lp, &s.gyr_lp);
                 if !s.mag_ref_valid || g2 >= c.mag_new_min_gyr2 {
                     s.cand_t = (s.cand_t + dt).min(c.mag_new_t);
