@@ -376,7 +376,9 @@ fn bias_tracked_in_motion() {
 
 /// Magnetic disturbance: after 30 s in the undisturbed field (reference established), a local
 /// field (norm +45 %, or the same norm with the dip changed by 25°) is added for 20 s while the
-/// sensor turns about the vertical at 20 °/s. The disturbance is detected and flagged, the
+/// sensor turns about the vertical at 20 °/s. The disturbance is detected and flagged from the
+/// first correction after its onset on (the magnetometer is read once per correction interval,
+/// 0.04 s = 4 samples by default, so at most 4 of the 2000 samples are not yet flagged), the
 /// heading is held by the gyroscope (error < 0.1°); with detection disabled the heading error
 /// exceeds 3°.
 #[test]
@@ -420,7 +422,8 @@ fn magnetic_disturbance_rejected() {
                 worst = worst.max(broad_error(q_of(&f, false), x.q).heading.to_degrees());
             }
         }
-        assert!(flagged >= 1999, "flagged {flagged}");
+        let late = (AhrsConfig::default().correction_interval / dt).ceil() as usize;
+        assert!(flagged >= 2000 - late, "flagged {flagged}");
         assert!(worst < 0.1, "heading error during disturbance {worst}");
         let cfg = AhrsConfig {
             mag_norm_th: 10.0,
@@ -719,4 +722,94 @@ fn degenerate_inputs_keep_a_unit_quaternion() {
         0.65535,
     );
     check::<I32F32>(&g1, [16.705; 3], [-1.8325506e-6; 3], 2261634.51);
+}
+
+/// Corrections once per `correction_interval`, from block means: on 60 s of rotation (up to
+/// 0.7 rad/s) with strong linear acceleration at 200 Hz, exactly the first update and then one
+/// in 8 (0.04 s) correct, and the orientation stays within 0.05° (inclination and heading) of
+/// the same filter correcting on every sample (`correction_interval = 0`) after the first 30 s
+/// (the start-up transients differ). Reason: every loop's time constant is ≥ 12 intervals, so
+/// the block means change its input by O((interval/τ)²) and its phase by about half an interval
+/// (measured: 0.042° inclination, 0.022° heading, under 6 m/s² linear acceleration). With only
+/// every second update 9D (a magnetometer at half the rate), the heading loop still runs once
+/// per interval on the mean of the readings it had, with the same time constant: same bound
+/// against the per-sample filter given every magnetometer reading.
+#[test]
+fn corrections_per_interval_match_per_sample() {
+    let dt = 0.005;
+    let a = |t: f64| {
+        let p = 2.0 * std::f64::consts::PI;
+        [
+            6.0 * (p * 0.9 * t).sin(),
+            5.0 * (p * 1.3 * t + 1.0).sin(),
+            4.0 * (p * 1.7 * t).cos(),
+        ]
+    };
+    let s = simulate(
+        euler(0.3, 0.2, 0.5),
+        12000,
+        dt,
+        |t| [0.3 * (0.5 * t).cos(), -0.2, 0.7 * (0.2 * t).sin()],
+        a,
+        |_| field(50.0, 60.0, 0.0),
+        [0.0; 3],
+    );
+    let every = AhrsConfig {
+        correction_interval: 0.0,
+        ..AhrsConfig::default()
+    };
+    for mixed in [false, true] {
+        let mut f = new::<f32>();
+        let mut g = Ahrs::<f32>::new(&every).unwrap();
+        let mut corrections = Vec::new();
+        let mut worst = [0.0f64; 2];
+        let mut sq = [0.0f64; 2];
+        for (i, x) in s.iter().enumerate() {
+            let nine = !mixed || i % 2 == 0;
+            let st = if nine {
+                f.update(conv(x.gyr), conv(x.acc), conv(x.mag), dt as f32)
+            } else {
+                f.update_6d(conv(x.gyr), conv(x.acc), dt as f32)
+            };
+            let st = st.unwrap();
+            let sg = g
+                .update(conv(x.gyr), conv(x.acc), conv(x.mag), dt as f32)
+                .unwrap();
+            assert!(sg.corrected);
+            if st.corrected {
+                corrections.push(i);
+            }
+            if i >= 6000 {
+                let e = broad_error(q_of(&f, false), q_of(&g, false));
+                worst[0] = worst[0].max(e.inclination.to_degrees());
+                worst[1] = worst[1].max(e.heading.to_degrees());
+                let (ef, eg) = (
+                    broad_error(q_of(&f, false), x.q),
+                    broad_error(q_of(&g, false), x.q),
+                );
+                sq[0] += ef.total.powi(2);
+                sq[1] += eg.total.powi(2);
+            }
+        }
+        // f32 sums of 0.005 reach 0.04 after 8 steps or 9 (rounding): count the gaps
+        assert_eq!(corrections[0], 0);
+        assert!(
+            corrections
+                .windows(2)
+                .all(|w| (8..=9).contains(&(w[1] - w[0]))),
+            "gaps {:?}",
+            &corrections[..10]
+        );
+        assert!(corrections.len() > 12000 / 9, "{}", corrections.len());
+        // and no less accurate against the truth (RMS total error, measured 0.248° vs 0.254°)
+        let rms = sq.map(|x| (x / 6000.0).sqrt().to_degrees());
+        assert!(rms[0] < 1.05 * rms[1], "mixed {mixed}: rms {rms:?}");
+        assert!(
+            worst[0] < 0.05 && worst[1] < 0.05,
+            "mixed {mixed}: {worst:?}"
+        );
+        let e = broad_error(q_of(&f, false), s[s.len() - 1].q);
+        assert!(e.heading.to_degrees() < 0.5, "mixed {mixed}: heading {e:?}");
+        assert!(f.status().mag_used || !f.status().corrected);
+    }
 }

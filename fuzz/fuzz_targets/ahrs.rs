@@ -35,6 +35,7 @@ struct Input {
     /// Optional changes of time constants (seconds, `Num` values; non-positive ones refused).
     tau_acc: Option<Num>,
     tau_mag: Option<Num>,
+    correction_interval: Option<Num>,
     known_field: Option<[Num; 3]>,
     samples: Vec<Sample>,
 }
@@ -56,6 +57,9 @@ fn run<T: Real>(inp: &Input) {
     }
     if let Some(t) = inp.tau_mag {
         cfg.tau_mag = t.get();
+    }
+    if let Some(t) = inp.correction_interval {
+        cfg.correction_interval = t.get();
     }
     cfg.mag_field = inp.known_field.map(|f| f.map(|x| x.get()));
     let mut f = match Ahrs::<T>::new(&cfg) {

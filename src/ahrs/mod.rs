@@ -55,9 +55,15 @@
 //!   tracked while undisturbed ([`AhrsConfig::tau_mag_ref`]); a different field that stays
 //!   consistent for [`AhrsConfig::mag_new_time`] while the sensor rotates (a homogeneous field
 //!   keeps its norm and dip under rotation, a local disturbance does not) replaces it.
-//! * **Fast initial convergence**: during the first `τ` of each low-pass the gain is at least
-//!   `1/n` after `n` samples (the running mean), so the first sample already gives the
-//!   inclination, and the heading converges during the first `τ_mag`.
+//! * **Fast initial convergence**: during the first `τ` of each low-pass its gain is `T/t`, `t`
+//!   the time it has run (the running mean over time, whatever the step lengths), so the first
+//!   sample already gives the inclination, and the heading converges during the first `τ_mag`.
+//! * **Multi-rate**: every sample integrates the gyroscope and adds to the block sums; the
+//!   loops above run once per [`AhrsConfig::correction_interval`] on the block means (the
+//!   specific force and the magnetometer averaged in the quasi-inertial frame, where gravity
+//!   and the Earth's field are constant). Their time constants are ≥ 12 intervals, so this
+//!   changes their result little (see the tests) and divides their cost by the samples per
+//!   interval.
 //!
 //! Every update takes its own `Δt`. Invalid input (non-finite or saturated values, zero
 //! vectors, `Δt ≤ 0`) gives a typed [`Error`] and leaves the state untouched; a computation
@@ -135,6 +141,12 @@ pub struct AhrsConfig {
     /// the direction of `f`'s horizontal component relative to NED's x axis (pass the field
     /// with its declination to get heading relative to true north).
     pub mag_field: Option<[f64; 3]>,
+    /// Interval between corrections (default 0.04 s). Every sample integrates the gyroscope
+    /// and enters the block means; the sample that completes this interval runs the
+    /// accelerometer, rest, bias and magnetometer loops on the block (their time constants are
+    /// ≥ 0.5 s, ≥ 12 blocks). `0` corrects on every sample. In fixed point `1/interval` must be
+    /// representable.
+    pub correction_interval: f64,
 }
 
 impl Default for AhrsConfig {
@@ -161,6 +173,7 @@ impl Default for AhrsConfig {
             mag_max_rejection_time: 60.0,
             mag_rejection_factor: 2.0,
             mag_field: None,
+            correction_interval: 0.04,
         }
     }
 }
@@ -168,6 +181,10 @@ impl Default for AhrsConfig {
 /// What the last update did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Status {
+    /// This update ran the corrections (it completed a block of
+    /// [`AhrsConfig::correction_interval`], or was the first). Otherwise it only integrated the
+    /// gyroscope, and the other flags are those of the last correction.
+    pub corrected: bool,
     /// Rest detected (the bias is being estimated from the low-passed gyroscope).
     pub rest: bool,
     /// The magnetometer was judged disturbed (norm or dip off the reference).
@@ -182,7 +199,6 @@ pub struct Status {
 #[derive(Clone, Copy, Debug)]
 struct Coeffs<T> {
     inv_g: T,
-    inv_tau_acc: T,
     tau_acc: T,
     w2: T,
     two_zeta_w: T,
@@ -195,6 +211,8 @@ struct Coeffs<T> {
     inv_tau_bias_rest: T,
     inv_tau_bias_motion: T,
     bias_motion_on: bool,
+    /// [`AhrsConfig::correction_interval`].
+    interval: T,
     bias_clip: T,
     mag_norm_th: T,
     sin_dip_th: T,
@@ -229,15 +247,43 @@ struct State<T> {
     gyr_lp: V<T>,
     acc_lp_s: V<T>,
     rest_t: T,
-    k_acc_init: T,
-    k_mag_init: T,
+    /// Time the accelerometer / magnetometer loop has run, up to its time constant (while
+    /// below it, the loop takes the running mean).
+    t_acc_init: T,
+    t_mag_init: T,
     mag_ref: MagRef<T>,
     mag_ref_valid: bool,
     cand: MagRef<T>,
     cand_t: T,
     undist_t: T,
     reject_t: T,
+    /// Duration and sums of the current block (see [`Ahrs::correct`]).
+    blk_t: T,
+    blk_h: V<T>,
+    blk_as: V<T>,
+    blk_ai: V<T>,
+    /// `Σ (q_gyr m q_gyr*) Δt` and `Σ Δt` over the block's samples with a magnetometer.
+    blk_mi: V<T>,
+    blk_tm: T,
+    /// Every sample of the current block passed the rest test.
+    blk_still: bool,
     status: Status,
+}
+
+/// One sample as [`Ahrs::correct`] needs it (validated, gyroscope integrated).
+struct Sample<T> {
+    gyr: V<T>,
+    /// Specific force in units of g.
+    a_g: V<T>,
+    /// The magnetometer rotated into the quasi-inertial frame, `q_gyr m q_gyr*`.
+    mag_i: Option<V<T>>,
+    dt: T,
+    /// Block duration including this sample.
+    t: T,
+    /// `q_gyr` after this sample.
+    q_gyr: Q<T>,
+    /// Every sample of the block, this one included, passed the rest test.
+    still: bool,
 }
 
 /// The accurate estimator (see the [module docs](self) for the model and the conventions).
@@ -292,8 +338,7 @@ impl<T: Real> Coeffs<T> {
         let factor = finite_pos(cfg.mag_rejection_factor)?;
         Ok(Coeffs {
             inv_g: conv(1.0 / g)?,
-            inv_tau_acc: conv(1.0 / finite_pos(cfg.tau_acc)?)?,
-            tau_acc: conv(cfg.tau_acc)?,
+            tau_acc: conv(finite_pos(cfg.tau_acc)?)?,
             w2: conv(2.0 / (cfg.tau_acc * cfg.tau_acc))?,
             two_zeta_w: conv(2.0 / cfg.tau_acc)?,
             inv_tau_mag: conv(1.0 / finite_pos(cfg.tau_mag)?)?,
@@ -311,6 +356,16 @@ impl<T: Real> Coeffs<T> {
             inv_tau_bias_rest: conv(1.0 / finite_pos(cfg.tau_bias_rest)?)?,
             inv_tau_bias_motion: conv(tau_bm)?,
             bias_motion_on: tau_bm > 0.0,
+            interval: {
+                let i = cfg.correction_interval;
+                if !(i >= 0.0) || !i.is_finite() {
+                    return Err(Error::InvalidConfig);
+                }
+                if i > 0.0 {
+                    conv(1.0 / i)?;
+                }
+                conv(i)?
+            },
 
             bias_clip: conv(finite_pos(cfg.bias_clip)?)?,
             mag_norm_th: conv(finite_pos(cfg.mag_norm_th)?)?,
@@ -349,14 +404,21 @@ impl<T: Real> State<T> {
             gyr_lp: [z; 3],
             acc_lp_s: [z; 3],
             rest_t: z,
-            k_acc_init: one,
-            k_mag_init: one,
+            t_acc_init: z,
+            t_mag_init: z,
             mag_ref: c.known_ref.unwrap_or([z; 3]),
             mag_ref_valid: c.known_ref.is_some(),
             cand: [z; 3],
             cand_t: z,
             undist_t: z,
             reject_t: z,
+            blk_t: z,
+            blk_h: [z; 3],
+            blk_as: [z; 3],
+            blk_ai: [z; 3],
+            blk_mi: [z; 3],
+            blk_tm: z,
+            blk_still: true,
             status: Status::default(),
         }
     }
@@ -381,6 +443,10 @@ fn sub3<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 #[inline(always)]
+fn add3<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+#[inline(always)]
 fn dot3<T: Real>(a: &V<T>, b: &V<T>) -> T {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
@@ -394,21 +460,6 @@ fn lp3<T: Real>(y: &mut V<T>, x: &V<T>, k: T) {
 fn scale3<T: Real>(a: &V<T>, k: T) -> V<T> {
     [a[0] * k, a[1] * k, a[2] * k]
 }
-#[inline(always)]
-fn check_vec<T: Real>(v: &V<T>) -> Result<T, Error> {
-    if !valid(v) {
-        return Err(Error::NonFinite);
-    }
-    let n = T::hypot3(v[0], v[1], v[2]);
-    if !n.is_valid() {
-        return Err(Error::Saturated);
-    }
-    if !(n > T::zero()) {
-        return Err(Error::ZeroVector);
-    }
-    Ok(n)
-}
-
 /// The exact minimal rotation taking `a_e/|a_e|` to "up" (0, 0, −1), `None` for a zero vector.
 /// With `u = a_e/|a_e|` (normalised first: in fixed point the products of a short vector would
 /// lose the unit norm): `q ∝ [1 − u_z, −u_y, u_x, 0]`, `|q|² = 2(1 − u_z)`. For u_z > 0 (more
@@ -449,16 +500,12 @@ fn mag_close<T: Real>(cur: &MagRef<T>, r: &MagRef<T>, c: &Coeffs<T>) -> bool {
         && cur[1] * r[1] + cur[2] * r[2] > T::zero()
 }
 
-/// `k` advanced by one sample of the running-mean schedule `1/n → 1/(n+1)`, switched off
-/// (zero) once it falls below `dt/τ`.
+/// The running mean's gain over time: `t ← min(t + T, τ)`, gain `T / t` (`1/n` after `n`
+/// equal steps, whatever their length; `T/τ` once `t` reaches `τ`).
 #[inline(always)]
-fn next_init_gain<T: Real>(k: T, dt: T, tau: T) -> T {
-    let k = k / (k + T::one());
-    if k * tau < dt {
-        T::zero()
-    } else {
-        k
-    }
+fn running_mean_gain<T: Real>(t: &mut T, dt: T, tau: T) -> T {
+    *t = (*t + dt).min(tau);
+    (dt / *t).min(T::one())
 }
 
 /// `(sin φ, cos φ)`: Taylor series for `|φ| ≤ 0.05` (error below `φ⁷/5040 < 2e-13`), exact
@@ -511,8 +558,9 @@ impl<T: Real> Ahrs<T> {
         self.step(&gyr, &acc, None, dt)
     }
 
-    // parallel arrays are indexed together: a range loop is the clearest form
-    #[allow(clippy::needless_range_loop)]
+    /// Every sample: validation, the strapdown integration of the gyroscope, the rest test of
+    /// the sample and its share of the block sums. The sample that completes a block of
+    /// [`AhrsConfig::correction_interval`] (and the first one) also runs [`Ahrs::correct`].
     #[inline(always)]
     fn step(&mut self, gyr: &V<T>, acc: &V<T>, mag: Option<&V<T>>, dt: T) -> Result<Status, Error> {
         if !dt.is_valid() || !(dt > T::zero()) {
@@ -529,44 +577,21 @@ impl<T: Real> Ahrs<T> {
         if acc.iter().all(|x| *x == T::zero()) {
             return Err(Error::ZeroVector);
         }
-        let mag_n = match mag {
-            Some(m) => Some(check_vec(m)?),
-            None => None,
-        };
+        if let Some(m) = mag {
+            // its norm is only formed (and checked) when a correction reads it
+            if !valid(m) {
+                return Err(Error::NonFinite);
+            }
+            if m.iter().all(|x| *x == T::zero()) {
+                return Err(Error::ZeroVector);
+            }
+        }
         let c = &self.c;
-        let backup = self.s;
-        let s = &mut self.s;
+        let s = &self.s;
         let one = T::one();
-        let zero = T::zero();
-        let a_g = scale3(acc, c.inv_g);
-
-        // ---- rest detection (sensor frame) ----
-        if !s.started {
-            s.gyr_lp = *gyr;
-            s.acc_lp_s = a_g;
-        }
-        let kr = (dt * c.inv_rest_tau).min(one);
-        lp3(&mut s.gyr_lp, gyr, kr);
-        lp3(&mut s.acc_lp_s, &a_g, kr);
-        let dg = sub3(gyr, &s.gyr_lp);
-        let da = sub3(&a_g, &s.acc_lp_s);
-        let still = dot3(&dg, &dg) < c.rest_th_gyr2
-            && dot3(&da, &da) < c.rest_th_acc2
-            && s.gyr_lp.iter().all(|x| x.abs() <= c.bias_clip);
-        s.rest_t = if still {
-            (s.rest_t + dt).min(c.rest_min_t)
-        } else {
-            zero
-        };
-        let rest = still && s.rest_t >= c.rest_min_t;
-        if rest {
-            let kb = (dt * c.inv_tau_bias_rest).min(one);
-            lp3(&mut s.bias, &s.gyr_lp, kb);
-        }
 
         // ---- strapdown integration of the gyroscope: q_gyr ← q_gyr ⊗ exp(ω Δt/2) ----
-        let hdt = dt * T::HALF;
-        let h = scale3(&sub3(gyr, &s.bias), hdt);
+        let h = scale3(&sub3(gyr, &s.bias), dt * T::HALF);
         // a rotation per step beyond the type's range cannot be integrated: rolled back below
         let h_ok = valid(&h);
         let h2 = dot3(&h, &h);
@@ -584,19 +609,163 @@ impl<T: Real> Ahrs<T> {
             // when a is large (the axis h/a is exact to the last bit)
             [ca, h[0] / a * sa, h[1] / a * sa, h[2] / a * sa]
         };
-        s.q_gyr = qmul(&s.q_gyr, &dq);
-        renorm_newton(&mut s.q_gyr);
+        let mut q_gyr = qmul(&s.q_gyr, &dq);
+        renorm_newton(&mut q_gyr);
+
+        // ---- rest test of this sample: deviations from the rest low-passes ----
+        let a_g = scale3(acc, c.inv_g);
+        let still = s.blk_still
+            && (!s.started || {
+                let dg = sub3(gyr, &s.gyr_lp);
+                let da = sub3(&a_g, &s.acc_lp_s);
+                dot3(&dg, &dg) < c.rest_th_gyr2 && dot3(&da, &da) < c.rest_th_acc2
+            });
+
+        let t = s.blk_t + dt;
+        if s.started && t < c.interval {
+            // inside a block: accumulate Σ h, Σ a Δt (sensor frame) and Σ (q_gyr a q_gyr*) Δt
+            let ad = scale3(&a_g, dt);
+            let ai = qrot(&q_gyr, &ad);
+            let sh = add3(&s.blk_h, &h);
+            let sa = add3(&s.blk_as, &ad);
+            let si = add3(&s.blk_ai, &ai);
+            let (sm, tm) = match mag {
+                Some(m) => (
+                    add3(&s.blk_mi, &qrot(&q_gyr, &scale3(m, dt))),
+                    s.blk_tm + dt,
+                ),
+                None => (s.blk_mi, s.blk_tm),
+            };
+            let ok = T::all_valid(&[
+                q_gyr[0], q_gyr[1], q_gyr[2], q_gyr[3], sh[0], sh[1], sh[2], sa[0], sa[1], sa[2],
+                si[0], si[1], si[2], sm[0], sm[1], sm[2], tm,
+            ]);
+            if !h_ok || !ok {
+                return Err(Error::Saturated);
+            }
+            let s = &mut self.s;
+            s.q_gyr = q_gyr;
+            s.blk_t = t;
+            s.blk_h = sh;
+            s.blk_as = sa;
+            s.blk_ai = si;
+            s.blk_mi = sm;
+            s.blk_tm = tm;
+            s.blk_still = still;
+            s.status.corrected = false;
+            return Ok(s.status);
+        }
+        if !h_ok {
+            return Err(Error::Saturated);
+        }
+        self.correct(&Sample {
+            gyr: *gyr,
+            a_g,
+            mag_i: mag.map(|m| qrot(&q_gyr, m)),
+            dt,
+            t,
+            q_gyr,
+            still,
+        })
+    }
+
+    /// The corrections, once per block (duration `T = Σ Δt`), from the block means
+    /// `x̄ = Σ x Δt / T` of the gyroscope and of the specific force (sensor frame and
+    /// quasi-inertial frame) and from the last sample's magnetometer. Every time constant of
+    /// these loops is at least 12 blocks long (0.5 s against the default 0.04 s), so the means
+    /// lose nothing they could use.
+    // parallel arrays are indexed together: a range loop is the clearest form
+    #[allow(clippy::needless_range_loop)]
+    #[inline(never)]
+    fn correct(&mut self, x: &Sample<T>) -> Result<Status, Error> {
+        let c = &self.c;
+        let one = T::one();
+        let zero = T::zero();
+        let dt = x.t; // the block's duration: the step of every loop below
+
+        // ---- block means: x̄ = Σ_{earlier} x Δt / T + x (Δt / T) ----
+        // (a block of one sample, the first one or one with Δt ≥ the interval, takes the sample
+        // as is: 1/T of a short first step may not be representable in fixed point)
+        let (inv, w) = if self.s.blk_t > zero {
+            let inv = one / dt;
+            (inv, x.dt * inv)
+        } else {
+            (zero, one)
+        };
+        // The magnetometer's block mean in the quasi-inertial frame (where the Earth's field is
+        // constant), as a unit vector and a norm. Samples without one (6D updates) count as
+        // zero in m' = Σ m Δt / T, which scales it by f = T_m / T: the norm is |m'|/f.
+        let mag_mean = if x.mag_i.is_some() || self.s.blk_tm > zero {
+            let (now, wm) = match x.mag_i {
+                Some(m) => (m, w),
+                None => ([zero; 3], zero),
+            };
+            let b = &self.s.blk_mi;
+            let m = [
+                b[0] * inv + now[0] * wm,
+                b[1] * inv + now[1] * wm,
+                b[2] * inv + now[2] * wm,
+            ];
+            let f = self.s.blk_tm * inv + wm;
+            let n = T::hypot3(m[0], m[1], m[2]);
+            let mn = n / f;
+            if !n.is_valid() || !mn.is_valid() {
+                return Err(Error::Saturated);
+            }
+            // a zero mean (fields that cancelled over the block) gives no direction: no
+            // heading correction in this block
+            (n > zero).then(|| ([m[0] / n, m[1] / n, m[2] / n], mn))
+        } else {
+            None
+        };
+        let backup = self.s;
+        let s = &mut self.s;
+        let a_i_now = qrot(&x.q_gyr, &x.a_g);
+        let mut gyr = [zero; 3];
+        let mut a_g = [zero; 3];
+        let mut a_i = [zero; 3];
+        for i in 0..3 {
+            gyr[i] = s.bias[i] + s.blk_h[i] * (T::TWO * inv) + (x.gyr[i] - s.bias[i]) * w;
+            a_g[i] = s.blk_as[i] * inv + x.a_g[i] * w;
+            a_i[i] = s.blk_ai[i] * inv + a_i_now[i] * w;
+        }
+        s.q_gyr = x.q_gyr;
+        s.blk_t = zero;
+        s.blk_h = [zero; 3];
+        s.blk_as = [zero; 3];
+        s.blk_ai = [zero; 3];
+        s.blk_mi = [zero; 3];
+        s.blk_tm = zero;
+        s.blk_still = true;
+
+        // ---- rest detection (sensor frame) ----
+        if !s.started {
+            s.gyr_lp = gyr;
+            s.acc_lp_s = a_g;
+        }
+        let kr = (dt * c.inv_rest_tau).min(one);
+        lp3(&mut s.gyr_lp, &gyr, kr);
+        lp3(&mut s.acc_lp_s, &a_g, kr);
+        let still = x.still && s.gyr_lp.iter().all(|x| x.abs() <= c.bias_clip);
+        s.rest_t = if still {
+            (s.rest_t + dt).min(c.rest_min_t)
+        } else {
+            zero
+        };
+        let rest = still && s.rest_t >= c.rest_min_t;
+        if rest {
+            let kb = (dt * c.inv_tau_bias_rest).min(one);
+            lp3(&mut s.bias, &s.gyr_lp, kb);
+        }
 
         // ---- accelerometer low-pass in the quasi-inertial frame ----
         // second-order Butterworth y'' = ω²(u − y) − √2 ω y', ω = √2/τ, integrated
-        // semi-implicitly (ω Δt ≪ 1); the first τ seconds take the running mean instead
-        let a_i = qrot(&s.q_gyr, &a_g);
+        // semi-implicitly (ω T ≪ 1); the first τ seconds take the running mean instead
         let q6 = qmul(&s.q_acc, &s.q_gyr);
         let r6 = rot_matrix(&q6);
-        let init = s.k_acc_init > zero;
+        let init = s.t_acc_init < c.tau_acc;
         if init {
-            let k = s.k_acc_init.max(dt * c.inv_tau_acc);
-            s.k_acc_init = next_init_gain(s.k_acc_init, dt, c.tau_acc);
+            let k = running_mean_gain(&mut s.t_acc_init, dt, c.tau_acc);
             lp3(&mut s.acc_lp, &a_i, k);
             for i in 0..6 {
                 s.r_lp[i] += k * (r6[i] - s.r_lp[i]);
@@ -623,19 +792,22 @@ impl<T: Real> Ahrs<T> {
         // a_e × (0,0,−1) ∝ (−a_y, a_x, 0) and the angle θ with tan θ = |p|, p = (a_x, a_y)/(−a_z).
         let inv = one / -a_z;
         let (px, py) = (a_e[0] * inv, a_e[1] * inv);
-        let lim = T::from_f64(0.01);
+        let lim = T::from_f64(0.05);
         // (ratios, not squares: no underflow of tiny vectors; a saturated or infinite `inv`
         // fails the test unless the horizontal part is exactly zero, when q = 1 is exact)
         let small = a_z < zero && px.abs() <= lim && py.abs() <= lim;
         let qc = if small {
-            // The steady state (q_acc follows the filtered vector every sample, θ ≲ 1e-3):
-            // q ∝ [1, tan(θ/2) axis] with tan(θ/2)/tan θ = 1/(1 + √(1 + t²)) = (1 − t²/4 + t⁴/8)/2,
-            // t² = |p|² ≤ 2e-4 (next term 5t⁶/64 < 1e-12 relative: an error of the correction
-            // angle, not of the norm), normalised by (1 + x)^(−1/2) = 1 − x/2 + 3x²/8,
-            // x = tan²(θ/2) ≤ 5e-5 (next term below 1e-13; `renorm_newton` below removes the
-            // rest). No square root.
+            // The steady state (q_acc follows the filtered vector every block, θ ≲ 1e-2):
+            // q ∝ [1, tan(θ/2) axis] with tan(θ/2)/tan θ = 1/(1 + √(1 + t²))
+            // = (1 − t²/4 + t⁴/8 − 5t⁶/64)/2, t² = |p|² ≤ 5e-3 (next term below 2e-10
+            // relative: an error of the correction angle, not of the norm), normalised by
+            // (1 + x)^(−1/2) = 1 − x/2 + 3x²/8, x = tan²(θ/2) ≤ 1.3e-3 (next term below 1e-9;
+            // `renorm_newton` below removes the rest). No square root.
             let t2 = px * px + py * py;
-            let f = T::HALF * (one - t2 * T::from_f64(0.25) * (one - t2 * T::HALF));
+            let f = T::HALF
+                * (one
+                    - t2 * T::from_f64(0.25)
+                        * (one - t2 * T::HALF * (one - t2 * T::from_f64(0.625))));
             let (qx, qy) = (-py * f, px * f);
             let x = qx * qx + qy * qy;
             let r = one - x * T::HALF * (one - x * T::from_f64(0.75));
@@ -647,7 +819,7 @@ impl<T: Real> Ahrs<T> {
             s.q_acc = qmul(&qc, &s.q_acc);
             if c.bias_motion_on && !rest && !init {
                 // The drift of q_gyr from a bias error e (S frame) reaches the filtered vector
-                // through the same low-pass: correction ≈ −LP(R_ES) e Δt (horizontal part).
+                // through the same low-pass: correction ≈ −LP(R_ES) e T (horizontal part).
                 // Gradient step on that model: b ← b − LP(R)ᵀ c / τ_b.
                 let cx = T::TWO * qc[1];
                 let cy = T::TWO * qc[2];
@@ -665,10 +837,8 @@ impl<T: Real> Ahrs<T> {
         // ---- heading from the magnetometer (rotation about the vertical only) ----
         let mut mag_disturbed = false;
         let mut mag_used = false;
-        if let (Some(m), Some(mn)) = (mag, mag_n) {
-            let q6 = qmul(&s.q_acc, &s.q_gyr);
-            let mu = scale3(m, one / mn);
-            let m_e = qrot(&q6, &mu);
+        if let Some((mu, mn)) = mag_mean {
+            let m_e = qrot(&s.q_acc, &mu);
             let hh = (m_e[0] * m_e[0] + m_e[1] * m_e[1]).sqrt();
             let cur: MagRef<T> = [mn, hh, m_e[2]];
             let k_ref = (dt * c.inv_tau_mag_ref).min(one);
@@ -719,9 +889,8 @@ impl<T: Real> Ahrs<T> {
             } else {
                 s.reject_t = (s.reject_t - c.mag_reject_factor * dt).max(zero);
             }
-            if s.k_mag_init > zero {
-                k = k.max(s.k_mag_init);
-                s.k_mag_init = next_init_gain(s.k_mag_init, dt, c.tau_mag);
+            if s.t_mag_init < c.tau_mag {
+                k = k.max(running_mean_gain(&mut s.t_mag_init, dt, c.tau_mag));
             }
             let k = k.min(one);
             mag_disturbed = dist;
@@ -755,12 +924,13 @@ impl<T: Real> Ahrs<T> {
 
         s.started = true;
         s.status = Status {
+            corrected: true,
             rest,
             mag_disturbed,
             mag_used,
             mag_reference: s.mag_ref_valid,
         };
-        if !h_ok || !s.is_valid() {
+        if !s.is_valid() {
             self.s = backup;
             return Err(Error::Saturated);
         }

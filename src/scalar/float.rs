@@ -14,10 +14,11 @@ const HARD_FLOAT: bool = cfg!(any(
 
 macro_rules! all_finite {
     ($t:ty, $fpu:ident, $bits:ident) => {
-        /// All finite, by FPU arithmetic: `Σ (x − x) == 0`.
+        /// All finite, by FPU arithmetic: `Σ x·0 == 0` (`x·0` is `±0` for a finite `x`, NaN
+        /// otherwise; one multiply-accumulate per element).
         #[inline]
         fn $fpu(xs: &[$t]) -> bool {
-            xs.iter().fold(0.0, |a, &x| a + (x - x)) == 0.0
+            xs.iter().fold(0.0, |a, &x| a + x * 0.0) == 0.0
         }
         /// All finite, by integer operations on the bits: `min ((bits & E) ^ E) != 0`.
         #[inline]
@@ -66,7 +67,13 @@ macro_rules! float_real {
             }
             #[inline]
             fn is_valid(self) -> bool {
-                self.is_finite()
+                if HARD_FLOAT {
+                    // `x − x` is +0 exactly for a finite x: two FPU operations instead of the
+                    // integer exponent test
+                    self - self == 0.0
+                } else {
+                    self.is_finite()
+                }
             }
             #[inline]
             fn try_from_f64(x: f64) -> Option<Self> {
@@ -131,9 +138,9 @@ macro_rules! float_real {
                 let (a, b, c) = (x / m, y / m, z / m);
                 m * $sqrt(a * a + b * b + c * c)
             }
-            /// Branch-free. With a floating-point unit: `x − x` is `+0` for a finite `x` and NaN
-            /// otherwise, so the sum of those is zero exactly when every element is finite (two
-            /// FPU operations per element). Without one (soft float, where each operation is a
+            /// Branch-free. With a floating-point unit: `x·0` is `±0` for a finite `x` and NaN
+            /// otherwise, so the sum of those is zero exactly when every element is finite (one
+            /// multiply-accumulate per element). Without one (soft float, where each operation is a
             /// library call): the smallest `(bits & E) ^ E` over the elements, `E` the exponent
             /// mask, is zero exactly when some exponent is all ones (an infinity or a NaN).
             /// Both give the answer of checking each element.

@@ -31,7 +31,10 @@ pub fn default_filter<T: Real>() -> Result<ReplayFilter<T>, Error> {
 }
 
 impl<T: Real> Estimator<T> for ReplayFilter<T> {
-    #[inline]
+    // called through a pointer to the filter, as a board's control loop does: inlined into the
+    // replay loop, whose frame holds kilobytes of buffers, every state access would first need
+    // an address computation (two instructions instead of one)
+    #[inline(never)]
     fn update(
         &mut self,
         gyr: Vector3<T>,
@@ -59,7 +62,7 @@ impl<T: Real> Estimator<T> for ReplayFilter<T> {
 }
 
 impl<T: Real> Estimator<T> for Filter<T> {
-    #[inline]
+    #[inline(never)] // as for `ReplayFilter`
     fn update(
         &mut self,
         gyr: Vector3<T>,
