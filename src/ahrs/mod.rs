@@ -144,8 +144,8 @@ pub struct AhrsConfig {
     /// Interval between corrections (default 0.04 s). Every sample integrates the gyroscope
     /// and enters the block means; the sample that completes this interval runs the
     /// accelerometer, rest, bias and magnetometer loops on the block (their time constants are
-    /// ≥ 0.5 s, ≥ 12 blocks). `0` corrects on every sample. In fixed point `1/interval` must be
-    /// representable.
+    /// ≥ 0.5 s, ≥ 12 blocks). `0` corrects on every sample; at most 0.5 s. In fixed point
+    /// `1/interval` must be representable.
     pub correction_interval: f64,
 }
 
@@ -260,7 +260,6 @@ struct State<T> {
     /// Duration and sums of the current block (see [`Ahrs::correct`]).
     blk_t: T,
     blk_h: V<T>,
-    blk_as: V<T>,
     blk_ai: V<T>,
     /// `Σ (q_gyr m q_gyr*) Δt` and `Σ Δt` over the block's samples with a magnetometer.
     blk_mi: V<T>,
@@ -273,8 +272,9 @@ struct State<T> {
 /// One sample as [`Ahrs::correct`] needs it (validated, gyroscope integrated).
 struct Sample<T> {
     gyr: V<T>,
-    /// Specific force in units of g.
-    a_g: V<T>,
+    /// Specific force in the quasi-inertial frame (`q_gyr a q_gyr*`), in the unit of
+    /// [`AhrsConfig::gravity`].
+    a_i: V<T>,
     /// The magnetometer rotated into the quasi-inertial frame, `q_gyr m q_gyr*`.
     mag_i: Option<V<T>>,
     dt: T,
@@ -347,8 +347,9 @@ impl<T: Real> Coeffs<T> {
                 let x = finite_pos(cfg.rest_th_gyr)?;
                 x * x
             })?,
+            // in the accelerometer's own unit (the rest test compares raw readings)
             rest_th_acc2: conv({
-                let x = finite_pos(cfg.rest_th_acc)?;
+                let x = finite_pos(cfg.rest_th_acc)? * g;
                 x * x
             })?,
             inv_rest_tau: conv(1.0 / finite_pos(cfg.rest_filter_tau)?)?,
@@ -358,7 +359,7 @@ impl<T: Real> Coeffs<T> {
             bias_motion_on: tau_bm > 0.0,
             interval: {
                 let i = cfg.correction_interval;
-                if !(i >= 0.0) || !i.is_finite() {
+                if !(0.0..=0.5).contains(&i) {
                     return Err(Error::InvalidConfig);
                 }
                 if i > 0.0 {
@@ -414,7 +415,6 @@ impl<T: Real> State<T> {
             reject_t: z,
             blk_t: z,
             blk_h: [z; 3],
-            blk_as: [z; 3],
             blk_ai: [z; 3],
             blk_mi: [z; 3],
             blk_tm: z,
@@ -442,6 +442,29 @@ impl<T: Real> State<T> {
 fn sub3<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
+#[inline(always)]
+fn is_zero<T: Real>(v: &V<T>) -> bool {
+    v.iter().all(|x| *x == T::zero())
+}
+
+/// The error of an update whose input failed a check (cold path): [`Error::InvalidTimeStep`] for
+/// an invalid or non-positive `dt`, [`Error::NonFinite`] for an invalid reading,
+/// [`Error::ZeroVector`] for a zero accelerometer or magnetometer, and otherwise
+/// [`Error::Saturated`] (valid inputs whose results are beyond the type's range).
+#[cold]
+#[inline(never)]
+fn input_error<T: Real>(gyr: &V<T>, acc: &V<T>, mag: Option<&V<T>>, dt: T) -> Error {
+    if !dt.is_valid() || !(dt > T::zero()) {
+        Error::InvalidTimeStep
+    } else if !valid(gyr) || !valid(acc) || mag.is_some_and(|m| !valid(m)) {
+        Error::NonFinite
+    } else if is_zero(acc) || mag.is_some_and(is_zero) {
+        Error::ZeroVector
+    } else {
+        Error::Saturated
+    }
+}
+
 #[inline(always)]
 fn add3<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
@@ -563,28 +586,29 @@ impl<T: Real> Ahrs<T> {
     /// [`AhrsConfig::correction_interval`] (and the first one) also runs [`Ahrs::correct`].
     #[inline(always)]
     fn step(&mut self, gyr: &V<T>, acc: &V<T>, mag: Option<&V<T>>, dt: T) -> Result<Status, Error> {
-        if !dt.is_valid() || !(dt > T::zero()) {
+        if !(dt > T::zero()) {
             return Err(Error::InvalidTimeStep);
         }
-        if !valid(gyr) {
-            return Err(Error::NonFinite);
+        // Floats: an invalid input makes the values computed from it invalid, and those are
+        // checked below (so the inputs need no test of their own). Fixed point: saturated
+        // inputs are valid numbers to the arithmetic, so they are tested here.
+        if !T::INVALID_PROPAGATES {
+            let (g, a) = (gyr, acc);
+            let ok = match mag {
+                Some(m) => {
+                    T::all_valid(&[dt, g[0], g[1], g[2], a[0], a[1], a[2], m[0], m[1], m[2]])
+                }
+                None => T::all_valid(&[dt, g[0], g[1], g[2], a[0], a[1], a[2]]),
+            };
+            if !ok {
+                return Err(input_error(gyr, acc, mag, dt));
+            }
         }
         // the accelerometer is not normalised here (only its direction after the low-pass
-        // matters), so a zero test suffices
-        if !valid(acc) {
-            return Err(Error::NonFinite);
-        }
-        if acc.iter().all(|x| *x == T::zero()) {
-            return Err(Error::ZeroVector);
-        }
-        if let Some(m) = mag {
-            // its norm is only formed (and checked) when a correction reads it
-            if !valid(m) {
-                return Err(Error::NonFinite);
-            }
-            if m.iter().all(|x| *x == T::zero()) {
-                return Err(Error::ZeroVector);
-            }
+        // matters), and the magnetometer's norm is only formed when a correction reads it: a
+        // zero test suffices
+        if is_zero(acc) || mag.is_some_and(is_zero) {
+            return Err(input_error(gyr, acc, mag, dt));
         }
         let c = &self.c;
         let s = &self.s;
@@ -592,8 +616,6 @@ impl<T: Real> Ahrs<T> {
 
         // ---- strapdown integration of the gyroscope: q_gyr ← q_gyr ⊗ exp(ω Δt/2) ----
         let h = scale3(&sub3(gyr, &s.bias), dt * T::HALF);
-        // a rotation per step beyond the type's range cannot be integrated: rolled back below
-        let h_ok = valid(&h);
         let h2 = dot3(&h, &h);
         let dq = if h2 <= T::from_f64(1e-2) {
             // cos|h| and sin|h|/|h| to h⁴ (truncation below |h|⁶/720 ≤ 1.4e-9 at the limit,
@@ -613,21 +635,18 @@ impl<T: Real> Ahrs<T> {
         renorm_newton(&mut q_gyr);
 
         // ---- rest test of this sample: deviations from the rest low-passes ----
-        let a_g = scale3(acc, c.inv_g);
         let still = s.blk_still
             && (!s.started || {
                 let dg = sub3(gyr, &s.gyr_lp);
-                let da = sub3(&a_g, &s.acc_lp_s);
+                let da = sub3(acc, &s.acc_lp_s);
                 dot3(&dg, &dg) < c.rest_th_gyr2 && dot3(&da, &da) < c.rest_th_acc2
             });
 
         let t = s.blk_t + dt;
         if s.started && t < c.interval {
-            // inside a block: accumulate Σ h, Σ a Δt (sensor frame) and Σ (q_gyr a q_gyr*) Δt
-            let ad = scale3(&a_g, dt);
-            let ai = qrot(&q_gyr, &ad);
+            // inside a block: accumulate Σ h and Σ (q_gyr a q_gyr*) Δt
+            let ai = qrot(&q_gyr, &scale3(acc, dt));
             let sh = add3(&s.blk_h, &h);
-            let sa = add3(&s.blk_as, &ad);
             let si = add3(&s.blk_ai, &ai);
             let (sm, tm) = match mag {
                 Some(m) => (
@@ -636,18 +655,18 @@ impl<T: Real> Ahrs<T> {
                 ),
                 None => (s.blk_mi, s.blk_tm),
             };
-            let ok = T::all_valid(&[
-                q_gyr[0], q_gyr[1], q_gyr[2], q_gyr[3], sh[0], sh[1], sh[2], sa[0], sa[1], sa[2],
-                si[0], si[1], si[2], sm[0], sm[1], sm[2], tm,
-            ]);
-            if !h_ok || !ok {
-                return Err(Error::Saturated);
+            // h (beyond the type's range for a long step), and the rotated sums (a float
+            // reading near the type's largest value overflows in the rotation); in floats these
+            // also carry any invalid input. Bounded by construction: q_gyr (a product of unit
+            // quaternions), Σ h and Σ Δt (the block is shorter than the interval, ≤ 0.5 s).
+            let ok = T::all_valid(&[h[0], h[1], h[2], si[0], si[1], si[2], sm[0], sm[1], sm[2]]);
+            if !ok {
+                return Err(input_error(gyr, acc, mag, dt));
             }
             let s = &mut self.s;
             s.q_gyr = q_gyr;
             s.blk_t = t;
             s.blk_h = sh;
-            s.blk_as = sa;
             s.blk_ai = si;
             s.blk_mi = sm;
             s.blk_tm = tm;
@@ -655,13 +674,19 @@ impl<T: Real> Ahrs<T> {
             s.status.corrected = false;
             return Ok(s.status);
         }
-        if !h_ok {
-            return Err(Error::Saturated);
+        let a_i = qrot(&q_gyr, acc);
+        let m_i = mag.map(|m| qrot(&q_gyr, m));
+        let mi = m_i.unwrap_or([one; 3]);
+        let ok = T::all_valid(&[
+            h[0], h[1], h[2], a_i[0], a_i[1], a_i[2], mi[0], mi[1], mi[2],
+        ]);
+        if !ok {
+            return Err(input_error(gyr, acc, mag, dt));
         }
         self.correct(&Sample {
             gyr: *gyr,
-            a_g,
-            mag_i: mag.map(|m| qrot(&q_gyr, m)),
+            a_i,
+            mag_i: m_i,
             dt,
             t,
             q_gyr,
@@ -720,19 +745,22 @@ impl<T: Real> Ahrs<T> {
         };
         let backup = self.s;
         let s = &mut self.s;
-        let a_i_now = qrot(&x.q_gyr, &x.a_g);
+        let a_i_now = x.a_i;
         let mut gyr = [zero; 3];
-        let mut a_g = [zero; 3];
         let mut a_i = [zero; 3];
         for i in 0..3 {
             gyr[i] = s.bias[i] + s.blk_h[i] * (T::TWO * inv) + (x.gyr[i] - s.bias[i]) * w;
-            a_g[i] = s.blk_as[i] * inv + x.a_g[i] * w;
             a_i[i] = s.blk_ai[i] * inv + a_i_now[i] * w;
         }
+        // The sensor-frame mean (for the rest low-pass) is the quasi-inertial mean rotated back
+        // by the last q_gyr: exact without rotation, and off by at most the rotation within the
+        // block (0.08° at the rest threshold of 2 °/s over 0.04 s) otherwise, when the gyroscope
+        // test already fails.
+        let a_s = qrot(&[x.q_gyr[0], -x.q_gyr[1], -x.q_gyr[2], -x.q_gyr[3]], &a_i);
+        let a_i = scale3(&a_i, c.inv_g);
         s.q_gyr = x.q_gyr;
         s.blk_t = zero;
         s.blk_h = [zero; 3];
-        s.blk_as = [zero; 3];
         s.blk_ai = [zero; 3];
         s.blk_mi = [zero; 3];
         s.blk_tm = zero;
@@ -741,11 +769,11 @@ impl<T: Real> Ahrs<T> {
         // ---- rest detection (sensor frame) ----
         if !s.started {
             s.gyr_lp = gyr;
-            s.acc_lp_s = a_g;
+            s.acc_lp_s = a_s;
         }
         let kr = (dt * c.inv_rest_tau).min(one);
         lp3(&mut s.gyr_lp, &gyr, kr);
-        lp3(&mut s.acc_lp_s, &a_g, kr);
+        lp3(&mut s.acc_lp_s, &a_s, kr);
         let still = x.still && s.gyr_lp.iter().all(|x| x.abs() <= c.bias_clip);
         s.rest_t = if still {
             (s.rest_t + dt).min(c.rest_min_t)

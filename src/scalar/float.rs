@@ -15,10 +15,15 @@ const HARD_FLOAT: bool = cfg!(any(
 macro_rules! all_finite {
     ($t:ty, $fpu:ident, $bits:ident) => {
         /// All finite, by FPU arithmetic: `Σ x·0 == 0` (`x·0` is `±0` for a finite `x`, NaN
-        /// otherwise; one multiply-accumulate per element).
+        /// otherwise; one multiply-accumulate per element), in four independent sums so that
+        /// a pipelined FPU does not wait for each addition.
         #[inline]
         fn $fpu(xs: &[$t]) -> bool {
-            xs.iter().fold(0.0, |a, &x| a + x * 0.0) == 0.0
+            let mut a = [0.0 as $t; 4];
+            for (i, &x) in xs.iter().enumerate() {
+                a[i % 4] += x * 0.0;
+            }
+            (a[0] + a[1]) + (a[2] + a[3]) == 0.0
         }
         /// All finite, by integer operations on the bits: `min ((bits & E) ^ E) != 0`.
         #[inline]
@@ -35,6 +40,7 @@ macro_rules! float_real {
     ($t:ty, $name:literal, $sqrt:path, $sincos:path, $atan2:path, $asin:path, $acos:path, $hypot:path, $fpu:ident, $bits:ident) => {
         impl Real for $t {
             const NAME: &'static str = $name;
+            const INVALID_PROPAGATES: bool = true;
             const EPSILON_F64: f64 = <$t>::EPSILON as f64;
             const MAX_F64: f64 = <$t>::MAX as f64;
             const EPSILON: Self = <$t>::EPSILON;
