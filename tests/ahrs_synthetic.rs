@@ -176,8 +176,10 @@ fn first_sample_gives_inclination_and_heading() {
 }
 
 /// Inclination never depends on the magnetometer: a 9D run fed a wildly varying "magnetometer"
-/// has bit-identical 6D part (`quaternion_6d`) to a 6D run, and its output's inclination equals
-/// the 6D inclination to rounding (1e-9° f64).
+/// has the 6D part (`quaternion_6d`) of a 6D run, and its output's inclination equals the 6D
+/// inclination, to rounding (f64: quaternion components within 1e-13, inclination within 1e-9°;
+/// the 9D state holds the full orientation, from which the 6D part is recovered by undoing the
+/// heading rotation, so the two runs differ by a few roundings, not by a dependence).
 #[test]
 fn magnetometer_cannot_tilt() {
     let dt = 0.005;
@@ -198,14 +200,21 @@ fn magnetometer_cannot_tilt() {
     );
     let mut f9 = new::<f64>();
     let mut f6 = new::<f64>();
+    let (mut worst6, mut worst_i) = (0.0f64, 0.0f64);
     for x in &s {
         f9.update(x.gyr, x.acc, x.mag, dt).unwrap();
         f6.update_6d(x.gyr, x.acc, dt).unwrap();
-        assert_eq!(q_of(&f9, true), q_of(&f6, true));
+        let (a, b) = (q_of(&f9, true), q_of(&f6, true));
+        worst6 = (0..4).fold(worst6, |w, k| w.max((a[k] - b[k]).abs()));
         let i9 = broad_error(q_of(&f9, false), x.q).inclination;
         let i6 = broad_error(q_of(&f6, false), x.q).inclination;
-        assert!((i9 - i6).abs().to_degrees() < 1e-9);
+        worst_i = worst_i.max((i9 - i6).abs());
     }
+    assert!(worst6 < 1e-13, "6D part differs by {worst6:e}");
+    assert!(
+        worst_i.to_degrees() < 1e-9,
+        "inclination differs by {worst_i:e} rad"
+    );
 }
 
 /// Strong, bounded linear acceleration (about 1.4 g peak, 0.9-1.7 Hz, three axes) while the
@@ -229,7 +238,7 @@ fn linear_acceleration<T: Real>() {
         dt,
         |t| [0.1 * t.cos(), -0.2, 0.5],
         a,
-        |_| field(50.0, 60.0, 0.0),
+        |_| field(100.0, 60.0, 0.0),
         [0.0; 3],
     );
     let raw_max = s
@@ -726,9 +735,9 @@ fn degenerate_inputs_keep_a_unit_quaternion() {
 
 /// Corrections once per `correction_interval`, from block means: on 60 s of rotation (up to
 /// 0.7 rad/s) with strong linear acceleration at 200 Hz, exactly the first update and then one
-/// in 8 (0.04 s) correct, and the orientation stays within 0.05° (inclination and heading) of
-/// the same filter correcting on every sample (`correction_interval = 0`) after the first 30 s
-/// (the start-up transients differ). Reason: every loop's time constant is ≥ 12 intervals, so
+/// in 8 (0.04 s, whatever the rounding of Σ Δt) correct, and the orientation stays within
+/// 0.05° (inclination and heading) of the same filter correcting on every sample
+/// (`correction_interval = 0`) after the first 30 s (the start-up transients differ). Reason: every loop's time constant is ≥ 12 intervals, so
 /// the block means change its input by O((interval/τ)²) and its phase by about half an interval
 /// (measured: 0.042° inclination, 0.022° heading, under 6 m/s² linear acceleration). With only
 /// every second update 9D (a magnetometer at half the rate), the heading loop still runs once
@@ -751,7 +760,7 @@ fn corrections_per_interval_match_per_sample() {
         dt,
         |t| [0.3 * (0.5 * t).cos(), -0.2, 0.7 * (0.2 * t).sin()],
         a,
-        |_| field(50.0, 60.0, 0.0),
+        |_| field(100.0, 60.0, 0.0),
         [0.0; 3],
     );
     let every = AhrsConfig {
@@ -791,16 +800,13 @@ fn corrections_per_interval_match_per_sample() {
                 sq[1] += eg.total.powi(2);
             }
         }
-        // f32 sums of 0.005 reach 0.04 after 8 steps or 9 (rounding): count the gaps
+        // the block ends at the sample nearest to 0.04 s: every 8th
         assert_eq!(corrections[0], 0);
         assert!(
-            corrections
-                .windows(2)
-                .all(|w| (8..=9).contains(&(w[1] - w[0]))),
+            corrections.windows(2).all(|w| w[1] - w[0] == 8),
             "gaps {:?}",
             &corrections[..10]
         );
-        assert!(corrections.len() > 12000 / 9, "{}", corrections.len());
         // and no less accurate against the truth (RMS total error, measured 0.248° vs 0.254°)
         let rms = sq.map(|x| (x / 6000.0).sqrt().to_degrees());
         assert!(rms[0] < 1.05 * rms[1], "mixed {mixed}: rms {rms:?}");
@@ -812,4 +818,60 @@ fn corrections_per_interval_match_per_sample() {
         assert!(e.heading.to_degrees() < 0.5, "mixed {mixed}: heading {e:?}");
         assert!(f.status().mag_used || !f.status().corrected);
     }
+}
+
+/// Fixed point near its range: a magnetometer of norm 100 (I8F24 holds ±128; the vertical
+/// component is 87) and, with `gravity = 1` (readings in g), accelerations to 3 g, while the
+/// sensor turns through every heading. Rotating such vectors needs about 4× their norm of
+/// headroom, so the estimator rotates them scaled by 1/8; after the first 15 s f64 is within 2°
+/// of the truth and I8F24 within 0.05° of f64 (the type-precision bound of the BROAD tests;
+/// measured 0.002°). Without the scaling I8F24 is off by degrees.
+#[test]
+fn fixed_point_large_readings() {
+    let dt = 0.005;
+    let a = |t: f64| {
+        let p = 2.0 * std::f64::consts::PI;
+        [
+            12.0 * (p * 0.9 * t).sin(),
+            10.0 * (p * 1.3 * t + 1.0).sin(),
+            8.0 * (p * 1.7 * t).cos(),
+        ]
+    };
+    let s = simulate(
+        euler(0.3, -0.2, 3.0),
+        8000,
+        dt,
+        |t| [0.2 * (0.3 * t).sin(), -0.1, 0.6],
+        a,
+        |_| field(100.0, 60.0, 0.0),
+        [0.0; 3],
+    );
+    let cfg = AhrsConfig {
+        gravity: 1.0,
+        ..AhrsConfig::default()
+    };
+    let mut f = Ahrs::<f64>::new(&cfg).unwrap();
+    let mut g = Ahrs::<I8F24>::new(&cfg).unwrap();
+    let (mut worst, mut worst_truth) = (0.0f64, 0.0f64);
+    for (i, x) in s.iter().enumerate() {
+        let acc = x.acc.map(|v| v / G);
+        f.update(x.gyr, acc, x.mag, dt).unwrap();
+        g.update(conv(x.gyr), conv(acc), conv(x.mag), I8F24::from_f64(dt))
+            .unwrap();
+        if i >= 3000 {
+            let e = broad_error(q_of(&f, false), q_of(&g, false));
+            worst = worst.max(e.total);
+            worst_truth = worst_truth.max(broad_error(q_of(&f, false), x.q).total);
+        }
+    }
+    assert!(
+        worst_truth.to_degrees() < 2.0,
+        "f64: {}°",
+        worst_truth.to_degrees()
+    );
+    assert!(
+        worst.to_degrees() < 0.05,
+        "I8F24 vs f64: {}°",
+        worst.to_degrees()
+    );
 }

@@ -234,7 +234,9 @@ type MagRef<T> = [T; 3];
 #[derive(Clone, Copy, Debug)]
 struct State<T> {
     started: bool,
-    q_gyr: Q<T>,
+    /// The orientation S → NED, `q_δ ⊗ q_acc ⊗ q_gyr`: integrated every sample, recomposed by
+    /// each correction (`q_gyr` is not stored: it is `(q_δ ⊗ q_acc)* ⊗ q`).
+    q: Q<T>,
     acc_lp: V<T>,
     acc_lpv: V<T>,
     /// low-passed rotation matrix S → E (row-major), same filter as `acc_lp`
@@ -260,9 +262,9 @@ struct State<T> {
     /// Duration and sums of the current block (see [`Ahrs::correct`]).
     blk_t: T,
     blk_h: V<T>,
-    blk_ai: V<T>,
-    /// `Σ (q_gyr m q_gyr*) Δt` and `Σ Δt` over the block's samples with a magnetometer.
-    blk_mi: V<T>,
+    blk_an: V<T>,
+    /// `Σ (q m q*) Δt` and `Σ Δt` over the block's samples with a magnetometer.
+    blk_mn: V<T>,
     blk_tm: T,
     /// Every sample of the current block passed the rest test.
     blk_still: bool,
@@ -272,16 +274,16 @@ struct State<T> {
 /// One sample as [`Ahrs::correct`] needs it (validated, gyroscope integrated).
 struct Sample<T> {
     gyr: V<T>,
-    /// Specific force in the quasi-inertial frame (`q_gyr a q_gyr*`), in the unit of
-    /// [`AhrsConfig::gravity`].
-    a_i: V<T>,
-    /// The magnetometer rotated into the quasi-inertial frame, `q_gyr m q_gyr*`.
-    mag_i: Option<V<T>>,
+    /// Specific force rotated by `q` (`q a q*`), in the unit of [`AhrsConfig::gravity`] times
+    /// `rot_scale()`.
+    a_n: V<T>,
+    /// The magnetometer rotated by `q`, `q m q*`, times `rot_scale()`.
+    mag_n: Option<V<T>>,
     dt: T,
     /// Block duration including this sample.
     t: T,
-    /// `q_gyr` after this sample.
-    q_gyr: Q<T>,
+    /// `q` after this sample.
+    q: Q<T>,
     /// Every sample of the block, this one included, passed the rest test.
     still: bool,
 }
@@ -394,7 +396,7 @@ impl<T: Real> State<T> {
         let one = T::one();
         State {
             started: false,
-            q_gyr: [one, z, z, z],
+            q: [one, z, z, z],
             acc_lp: [z; 3],
             acc_lpv: [z; 3],
             r_lp: [z; 6],
@@ -415,8 +417,8 @@ impl<T: Real> State<T> {
             reject_t: z,
             blk_t: z,
             blk_h: [z; 3],
-            blk_ai: [z; 3],
-            blk_mi: [z; 3],
+            blk_an: [z; 3],
+            blk_mn: [z; 3],
             blk_tm: z,
             blk_still: true,
             status: Status::default(),
@@ -429,7 +431,7 @@ impl<T: Real> State<T> {
     /// norm and of unit-vector components), the timers (clamped) and the init gains (≤ 1).
     #[inline(always)]
     fn is_valid(&self) -> bool {
-        let (g, a, h, b) = (&self.q_gyr, &self.q_acc, &self.head, &self.bias);
+        let (g, a, h, b) = (&self.q, &self.q_acc, &self.head, &self.bias);
         let (l, v, r, s) = (&self.acc_lp, &self.acc_lpv, &self.gyr_lp, &self.acc_lp_s);
         T::all_valid(&[
             g[0], g[1], g[2], g[3], a[0], a[1], a[2], a[3], h[0], h[1], b[0], b[1], b[2], l[0],
@@ -442,6 +444,20 @@ impl<T: Real> State<T> {
 fn sub3<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
+/// Fixed point rotates the readings scaled by 1/8 (exact): a rotation's intermediate values
+/// reach about 4|v|, and a valid fixed-point reading can have |v| = √3 × the largest value, so
+/// unscaled they could saturate silently (the block sums and means keep the scale). Floats
+/// need no scale (1): an overflow gives an infinity, which the validity checks report.
+#[inline(always)]
+fn rot_scale<T: Real>() -> T {
+    T::from_f64(if T::INVALID_PROPAGATES { 1.0 } else { 0.125 })
+}
+/// `1/rot_scale()`.
+#[inline(always)]
+fn rot_unscale<T: Real>() -> T {
+    T::from_f64(if T::INVALID_PROPAGATES { 1.0 } else { 8.0 })
+}
+
 #[inline(always)]
 fn is_zero<T: Real>(v: &V<T>) -> bool {
     v.iter().all(|x| *x == T::zero())
@@ -614,8 +630,9 @@ impl<T: Real> Ahrs<T> {
         let s = &self.s;
         let one = T::one();
 
-        // ---- strapdown integration of the gyroscope: q_gyr ← q_gyr ⊗ exp(ω Δt/2) ----
-        let h = scale3(&sub3(gyr, &s.bias), dt * T::HALF);
+        // ---- strapdown integration of the gyroscope: q ← q ⊗ exp(ω Δt/2) ----
+        let hdt = dt * T::HALF;
+        let h = scale3(&sub3(gyr, &s.bias), hdt);
         let h2 = dot3(&h, &h);
         let dq = if h2 <= T::from_f64(1e-2) {
             // cos|h| and sin|h|/|h| to h⁴ (truncation below |h|⁶/720 ≤ 1.4e-9 at the limit,
@@ -631,8 +648,8 @@ impl<T: Real> Ahrs<T> {
             // when a is large (the axis h/a is exact to the last bit)
             [ca, h[0] / a * sa, h[1] / a * sa, h[2] / a * sa]
         };
-        let mut q_gyr = qmul(&s.q_gyr, &dq);
-        renorm_newton(&mut q_gyr);
+        let mut q = qmul(&s.q, &dq);
+        renorm_newton(&mut q);
 
         // ---- rest test of this sample: deviations from the rest low-passes ----
         let still = s.blk_still
@@ -642,54 +659,56 @@ impl<T: Real> Ahrs<T> {
                 dot3(&dg, &dg) < c.rest_th_gyr2 && dot3(&da, &da) < c.rest_th_acc2
             });
 
+        // The block ends at the sample that brings its duration nearest to the interval (not the
+        // first one past it: Σ Δt carries the type's rounding of Δt, and a boundary that
+        // depends on it would differ between scalar types).
         let t = s.blk_t + dt;
-        if s.started && t < c.interval {
-            // inside a block: accumulate Σ h and Σ (q_gyr a q_gyr*) Δt
-            let ai = qrot(&q_gyr, &scale3(acc, dt));
+        if s.started && t + hdt < c.interval {
+            // Inside a block: accumulate Σ h and Σ (q a q*) Δt. q_δ ⊗ q_acc is constant within
+            // a block, so these are the quasi-inertial sums (with q_gyr) rotated by it.
+            let kd = dt * rot_scale::<T>();
+            let ai = qrot(&q, &scale3(acc, kd));
             let sh = add3(&s.blk_h, &h);
-            let si = add3(&s.blk_ai, &ai);
+            let si = add3(&s.blk_an, &ai);
             let (sm, tm) = match mag {
-                Some(m) => (
-                    add3(&s.blk_mi, &qrot(&q_gyr, &scale3(m, dt))),
-                    s.blk_tm + dt,
-                ),
-                None => (s.blk_mi, s.blk_tm),
+                Some(m) => (add3(&s.blk_mn, &qrot(&q, &scale3(m, kd))), s.blk_tm + dt),
+                None => (s.blk_mn, s.blk_tm),
             };
             // h (beyond the type's range for a long step), and the rotated sums (a float
             // reading near the type's largest value overflows in the rotation); in floats these
-            // also carry any invalid input. Bounded by construction: q_gyr (a product of unit
+            // also carry any invalid input. Bounded by construction: q (a product of unit
             // quaternions), Σ h and Σ Δt (the block is shorter than the interval, ≤ 0.5 s).
             let ok = T::all_valid(&[h[0], h[1], h[2], si[0], si[1], si[2], sm[0], sm[1], sm[2]]);
             if !ok {
                 return Err(input_error(gyr, acc, mag, dt));
             }
             let s = &mut self.s;
-            s.q_gyr = q_gyr;
+            s.q = q;
             s.blk_t = t;
             s.blk_h = sh;
-            s.blk_ai = si;
-            s.blk_mi = sm;
+            s.blk_an = si;
+            s.blk_mn = sm;
             s.blk_tm = tm;
             s.blk_still = still;
             s.status.corrected = false;
             return Ok(s.status);
         }
-        let a_i = qrot(&q_gyr, acc);
-        let m_i = mag.map(|m| qrot(&q_gyr, m));
-        let mi = m_i.unwrap_or([one; 3]);
+        let a_n = qrot(&q, &scale3(acc, rot_scale()));
+        let m_n = mag.map(|m| qrot(&q, &scale3(m, rot_scale())));
+        let mi = m_n.unwrap_or([one; 3]);
         let ok = T::all_valid(&[
-            h[0], h[1], h[2], a_i[0], a_i[1], a_i[2], mi[0], mi[1], mi[2],
+            h[0], h[1], h[2], a_n[0], a_n[1], a_n[2], mi[0], mi[1], mi[2],
         ]);
         if !ok {
             return Err(input_error(gyr, acc, mag, dt));
         }
         self.correct(&Sample {
             gyr: *gyr,
-            a_i,
-            mag_i: m_i,
+            a_n,
+            mag_n: m_n,
             dt,
             t,
-            q_gyr,
+            q,
             still,
         })
     }
@@ -717,15 +736,19 @@ impl<T: Real> Ahrs<T> {
         } else {
             (zero, one)
         };
+        // the parts of q: (q_δ ⊗ q_acc)* rotates NED vectors into the quasi-inertial frame
+        let q_ha_conj = conj(&head_mul(&self.s.head, &self.s.q_acc));
+        let mut q_gyr = qmul(&q_ha_conj, &x.q);
+        renorm_newton(&mut q_gyr);
         // The magnetometer's block mean in the quasi-inertial frame (where the Earth's field is
         // constant), as a unit vector and a norm. Samples without one (6D updates) count as
         // zero in m' = Σ m Δt / T, which scales it by f = T_m / T: the norm is |m'|/f.
-        let mag_mean = if x.mag_i.is_some() || self.s.blk_tm > zero {
-            let (now, wm) = match x.mag_i {
+        let mag_mean = if x.mag_n.is_some() || self.s.blk_tm > zero {
+            let (now, wm) = match x.mag_n {
                 Some(m) => (m, w),
                 None => ([zero; 3], zero),
             };
-            let b = &self.s.blk_mi;
+            let b = &self.s.blk_mn;
             let m = [
                 b[0] * inv + now[0] * wm,
                 b[1] * inv + now[1] * wm,
@@ -733,36 +756,44 @@ impl<T: Real> Ahrs<T> {
             ];
             let f = self.s.blk_tm * inv + wm;
             let n = T::hypot3(m[0], m[1], m[2]);
-            let mn = n / f;
+            // (f = 1 unless the block had 6D updates)
+            let mn = if f == one { n } else { n / f } * rot_unscale::<T>();
             if !n.is_valid() || !mn.is_valid() {
                 return Err(Error::Saturated);
             }
             // a zero mean (fields that cancelled over the block) gives no direction: no
             // heading correction in this block
-            (n > zero).then(|| ([m[0] / n, m[1] / n, m[2] / n], mn))
+            (n > zero).then(|| {
+                // one division instead of three, unless 1/n is beyond the type's range
+                let r = one / n;
+                let u = if r.is_valid() {
+                    scale3(&m, r)
+                } else {
+                    [m[0] / n, m[1] / n, m[2] / n]
+                };
+                (qrot(&q_ha_conj, &u), mn)
+            })
         } else {
             None
         };
         let backup = self.s;
         let s = &mut self.s;
-        let a_i_now = x.a_i;
         let mut gyr = [zero; 3];
-        let mut a_i = [zero; 3];
+        let mut a_n = [zero; 3];
         for i in 0..3 {
             gyr[i] = s.bias[i] + s.blk_h[i] * (T::TWO * inv) + (x.gyr[i] - s.bias[i]) * w;
-            a_i[i] = s.blk_ai[i] * inv + a_i_now[i] * w;
+            a_n[i] = s.blk_an[i] * inv + x.a_n[i] * w;
         }
-        // The sensor-frame mean (for the rest low-pass) is the quasi-inertial mean rotated back
-        // by the last q_gyr: exact without rotation, and off by at most the rotation within the
-        // block (0.08° at the rest threshold of 2 °/s over 0.04 s) otherwise, when the gyroscope
-        // test already fails.
-        let a_s = qrot(&[x.q_gyr[0], -x.q_gyr[1], -x.q_gyr[2], -x.q_gyr[3]], &a_i);
-        let a_i = scale3(&a_i, c.inv_g);
-        s.q_gyr = x.q_gyr;
+        // The sensor-frame mean (for the rest low-pass) is the mean rotated back by the last q:
+        // exact without rotation, and off by at most the rotation within the block (0.08° at
+        // the rest threshold of 2 °/s over 0.04 s) otherwise, when the gyroscope test already
+        // fails.
+        let a_s = scale3(&qrot(&conj(&x.q), &a_n), rot_unscale());
+        let a_i = scale3(&qrot(&q_ha_conj, &a_n), c.inv_g * rot_unscale());
         s.blk_t = zero;
         s.blk_h = [zero; 3];
-        s.blk_ai = [zero; 3];
-        s.blk_mi = [zero; 3];
+        s.blk_an = [zero; 3];
+        s.blk_mn = [zero; 3];
         s.blk_tm = zero;
         s.blk_still = true;
 
@@ -789,7 +820,7 @@ impl<T: Real> Ahrs<T> {
         // ---- accelerometer low-pass in the quasi-inertial frame ----
         // second-order Butterworth y'' = ω²(u − y) − √2 ω y', ω = √2/τ, integrated
         // semi-implicitly (ω T ≪ 1); the first τ seconds take the running mean instead
-        let q6 = qmul(&s.q_acc, &s.q_gyr);
+        let q6 = qmul(&s.q_acc, &q_gyr);
         let r6 = rot_matrix(&q6);
         let init = s.t_acc_init < c.tau_acc;
         if init {
@@ -950,6 +981,9 @@ impl<T: Real> Ahrs<T> {
             }
         }
 
+        let mut q = head_mul(&s.head, &qmul(&s.q_acc, &q_gyr));
+        renorm_newton(&mut q);
+        s.q = q;
         s.started = true;
         s.status = Status {
             corrected: true,
@@ -968,20 +1002,13 @@ impl<T: Real> Ahrs<T> {
     /// Orientation: rotates sensor-frame vectors into NED, `v_n = q v_s q*`, with `w ≥ 0`.
     #[inline]
     pub fn quaternion(&self) -> Quaternion<T> {
-        let q6 = qmul(&self.s.q_acc, &self.s.q_gyr);
-        let [ch, sh] = self.s.head;
-        let q = [
-            ch * q6[0] - sh * q6[3],
-            ch * q6[1] - sh * q6[2],
-            ch * q6[2] + sh * q6[1],
-            ch * q6[3] + sh * q6[0],
-        ];
-        positive_w(q)
+        positive_w(self.s.q)
     }
 
     /// The 6D orientation (gyroscope and accelerometer only, heading from integration).
     pub fn quaternion_6d(&self) -> Quaternion<T> {
-        positive_w(qmul(&self.s.q_acc, &self.s.q_gyr))
+        let [ch, sh] = self.s.head;
+        positive_w(head_mul(&[ch, -sh], &self.s.q))
     }
 
     /// The DCM `R = C_{s←n}` (`v_s = R v_n`) of [`Ahrs::quaternion`].
@@ -1023,6 +1050,24 @@ impl<T: Real> Ahrs<T> {
         self.s.bias = bias;
         Ok(())
     }
+}
+
+/// `[c, 0, 0, s] ⊗ q`: the rotation about NED z with `head = [cos(δ/2), sin(δ/2)]`, then `q`.
+#[inline(always)]
+fn head_mul<T: Real>(head: &[T; 2], q: &Q<T>) -> Q<T> {
+    let [ch, sh] = *head;
+    [
+        ch * q[0] - sh * q[3],
+        ch * q[1] - sh * q[2],
+        ch * q[2] + sh * q[1],
+        ch * q[3] + sh * q[0],
+    ]
+}
+
+/// Conjugate (the inverse rotation of a unit quaternion).
+#[inline(always)]
+fn conj<T: Real>(q: &Q<T>) -> Q<T> {
+    [q[0], -q[1], -q[2], -q[3]]
 }
 
 /// Rows 0 and 1 (the horizontal E axes in S coordinates) of the rotation matrix of
