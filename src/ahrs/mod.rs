@@ -34,6 +34,10 @@
 //!    horizontal direction; `δ` moves towards the angle that aligns it with north at the rate
 //!    `1/τ_mag`.
 //!
+//! The state holds `q` itself (so reading it costs nothing), `q_acc` and `q_δ`; every sample
+//! integrates `q ← q ⊗ exp(ω Δt / 2)`, and a correction recovers `q_gyr = (q_δ ⊗ q_acc)* ⊗ q`,
+//! updates `q_acc` and `q_δ` and recomposes `q`.
+//!
 //! Supporting mechanisms, each with its physical reason:
 //! * **Rest detection**: the gyroscope and accelerometer deviations from their own low-pass
 //!   (time constant [`AhrsConfig::rest_filter_tau`]) stay below thresholds a resting MEMS IMU
