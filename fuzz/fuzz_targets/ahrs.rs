@@ -6,7 +6,8 @@
 //! * every accepted update leaves a valid state: the quaternion (9D and 6D) valid with
 //!   `| |q|² − 1 | ≤ 1e-9 + 256ε` (one Newton renormalisation per sample keeps the norm within a
 //!   few ε of one; 256ε leaves room for the rounding of the products in fixed point), the bias
-//!   valid and within the configured clip, `mag_used` only in 9D;
+//!   valid and within the configured clip, `mag_used` only once a 9D update was accepted (a
+//!   correction uses the block's magnetometer readings whichever update closes the block);
 //! * every rejected update returns a typed error and leaves the whole state bit for bit
 //!   unchanged (its `Debug` form, which prints every field, is compared).
 #![no_main]
@@ -72,6 +73,9 @@ fn run<T: Real>(inp: &Input) {
     let tol = 1e-9 + 256.0 * T::EPSILON_F64;
     let clip = cfg.bias_clip * (1.0 + 1e-6) + T::EPSILON_F64;
     let mag_k = 1.0 + inp.mag_scale as f64 / 4.0;
+    // accepted 9D updates so far: the heading loop runs on the magnetometer readings of a block,
+    // whichever update closes it, and a status between corrections is the last correction's
+    let mut mag_seen = false;
     for s in inp.samples.iter().take(300) {
         let before = format!("{f:?}");
         let (gyr, acc) = (v3::<T>(&s.gyr, 1.0), v3::<T>(&s.acc, g));
@@ -83,6 +87,7 @@ fn run<T: Real>(inp: &Input) {
         match r {
             Err(_) => assert_eq!(before, format!("{f:?}"), "state changed on error"),
             Ok(st) => {
+                mag_seen |= s.mag.is_some();
                 for q in [f.quaternion(), f.quaternion_6d()] {
                     let c = q.to_array();
                     assert!(c.iter().all(|x| x.is_valid()), "invalid quaternion {q:?}");
@@ -101,7 +106,7 @@ fn run<T: Real>(inp: &Input) {
                     T::NAME,
                     b.map(|x| x.to_f64())
                 );
-                assert!(!(st.mag_used && s.mag.is_none()), "magnetometer used in 6D");
+                assert!(!st.mag_used || mag_seen, "magnetometer used in a 6D stream");
             }
         }
     }
