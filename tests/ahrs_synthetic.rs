@@ -698,7 +698,8 @@ fn new_field_replaces_reference_under_rotation() {
 /// accepted must still leave a unit quaternion (| |q|² − 1 | ≤ 1e-9 + 256ε, the fuzz bound):
 /// a specific force a few LSB long in fixed point (its norm is quantised), a 1e-304 one in
 /// f64 (its squares underflow), a rotation of 12 rad in one step in I8F24 (|h|² saturates) and a
-/// step of 26 days in I32F32 (sin(a)/a loses its relative precision).
+/// step of 26 days in I32F32 (sin(a)/a loses its relative precision); and one that must be
+/// rejected: a step whose rotation angle is beyond I32F32's range.
 #[test]
 fn degenerate_inputs_keep_a_unit_quaternion() {
     use attitude::scalar::{I16F16, I32F32};
@@ -731,15 +732,35 @@ fn degenerate_inputs_keep_a_unit_quaternion() {
         0.65535,
     );
     check::<I32F32>(&g1, [16.705; 3], [-1.8325506e-6; 3], 2261634.51);
+    // a step of 12.6 years at 8.5 rad/s in I32F32: each component of the rotation vector is in
+    // range (≤ 1.7e9), its norm (2.4e9) is not: rejected as `Saturated`, state untouched (the
+    // saturated norm used to give a non-unit step quaternion)
+    let mut f = Ahrs::<I32F32>::new(&g1).unwrap();
+    let c = |v: [f64; 3]| v.map(I32F32::from_f64);
+    f.update_6d(
+        c([0.1, 0.2, 0.3]),
+        c([0.0, 0.0, -1.0]),
+        I32F32::from_f64(0.01),
+    )
+    .unwrap();
+    let before = format!("{f:?}");
+    let r = f.update_6d(
+        c([0.886, 8.481, 8.481]),
+        c([1.0, 0.5, -1.0]),
+        I32F32::from_f64(3.98e8),
+    );
+    assert_eq!(r, Err(Error::Saturated));
+    assert_eq!(before, format!("{f:?}"));
 }
 
 /// Corrections once per `correction_interval`, from block means: on 60 s of rotation (up to
 /// 0.7 rad/s) with strong linear acceleration at 200 Hz, exactly the first update and then one
 /// in 8 (0.04 s, whatever the rounding of Σ Δt) correct, and the orientation stays within
 /// 0.05° (inclination and heading) of the same filter correcting on every sample
-/// (`correction_interval = 0`) after the first 30 s (the start-up transients differ). Reason: every loop's time constant is ≥ 12 intervals, so
-/// the block means change its input by O((interval/τ)²) and its phase by about half an interval
-/// (measured: 0.042° inclination, 0.022° heading, under 6 m/s² linear acceleration). With only
+/// (`correction_interval = 0`) after the first 30 s (the start-up transients differ). Reason:
+/// every loop's time constant is ≥ 12 intervals, so the block means change its input by
+/// O((interval/τ)²) and its phase by about half an interval (measured: 0.042° inclination,
+/// 0.022° heading, under 6 m/s² linear acceleration). With only
 /// every second update 9D (a magnetometer at half the rate), the heading loop still runs once
 /// per interval on the mean of the readings it had, with the same time constant: same bound
 /// against the per-sample filter given every magnetometer reading.

@@ -645,8 +645,13 @@ impl<T: Real> Ahrs<T> {
             let f = one - h2 * T::from_f64(1.0 / 6.0) * (one - h2 * T::from_f64(0.05));
             [w, h[0] * f, h[1] * f, h[2] * f]
         } else {
-            // |h| without forming h² (which saturates 32-bit fixed point above 11 rad)
+            // |h| without forming h² (which saturates 32-bit fixed point above 11 rad); a step
+            // whose |h| is beyond the type's range (each component within it) cannot be
+            // integrated
             let a = T::hypot3(h[0], h[1], h[2]);
+            if !a.is_valid() {
+                return Err(input_error(gyr, acc, mag, dt));
+            }
             let (sa, ca) = a.sin_cos();
             // axis first, then sin: (sin a)/a loses its relative precision in fixed point
             // when a is large (the axis h/a is exact to the last bit)
