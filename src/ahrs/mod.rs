@@ -683,11 +683,12 @@ impl<T: Real> Ahrs<T> {
                 Some(m) => (add3(&s.blk_mn, &qrot(&q, &scale3(m, kd))), s.blk_tm + dt),
                 None => (s.blk_mn, s.blk_tm),
             };
-            // h (beyond the type's range for a long step), and the rotated sums (a float
-            // reading near the type's largest value overflows in the rotation); in floats these
-            // also carry any invalid input. Bounded by construction: q (a product of unit
-            // quaternions), Σ h and Σ Δt (the block is shorter than the interval, ≤ 0.5 s).
-            let ok = T::all_valid(&[h[0], h[1], h[2], si[0], si[1], si[2], sm[0], sm[1], sm[2]]);
+            // The rotated sums (a float reading near the type's largest value overflows in the
+            // rotation; in floats they also carry any invalid accelerometer or magnetometer
+            // value). Not tested: h (an invalid or too large one fails the series test, and then
+            // |h| fails its own test above), q (a product of unit quaternions), Σ h and Σ Δt
+            // (the block is shorter than the interval, ≤ 0.5 s).
+            let ok = T::all_valid(&[si[0], si[1], si[2], sm[0], sm[1], sm[2]]);
             if !ok {
                 return Err(input_error(gyr, acc, mag, dt));
             }
@@ -705,9 +706,7 @@ impl<T: Real> Ahrs<T> {
         let a_n = qrot(&q, &scale3(acc, rot_scale()));
         let m_n = mag.map(|m| qrot(&q, &scale3(m, rot_scale())));
         let mi = m_n.unwrap_or([one; 3]);
-        let ok = T::all_valid(&[
-            h[0], h[1], h[2], a_n[0], a_n[1], a_n[2], mi[0], mi[1], mi[2],
-        ]);
+        let ok = T::all_valid(&[a_n[0], a_n[1], a_n[2], mi[0], mi[1], mi[2]]);
         if !ok {
             return Err(input_error(gyr, acc, mag, dt));
         }
