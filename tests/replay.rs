@@ -266,3 +266,37 @@ fn number_format() {
     // ties: 0.0000000005 is not exactly representable; its binary value decides
     assert_eq!(f(0.5e-9), "0.000000001");
 }
+
+/// An output whose reader went away (`replay FILE | head`: writes fail with `BrokenPipe`) ends
+/// the replay with an error marked `closed_output` (the tool exits 0 on it, like other Unix
+/// filters); any other write error is a real failure.
+#[test]
+fn closed_output_is_not_a_failure() {
+    struct Closing(usize, std::io::ErrorKind);
+    impl Write for Closing {
+        fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+            if self.0 < b.len() {
+                return Err(std::io::Error::new(self.1, "closed"));
+            }
+            self.0 -= b.len();
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let text = std::fs::read(data_path("C_trajectory_noise1.csv")).unwrap();
+    let opts = course_opts(ScalarKind::F64);
+    for (kind, closed) in [
+        (std::io::ErrorKind::BrokenPipe, true),
+        (std::io::ErrorKind::Other, false),
+    ] {
+        let r = run(
+            open_reader(Cursor::new(&text[..])).unwrap(),
+            Closing(1000, kind),
+            &opts,
+        );
+        let e = r.expect_err("the writer fails");
+        assert_eq!(e.closed_output, closed, "{kind:?}: {e}");
+    }
+}

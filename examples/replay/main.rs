@@ -21,7 +21,8 @@
 //! recognised by its magic bytes. Rejected samples (non-finite, zero vectors, repeating or
 //! backwards timestamps, long gaps) are counted and reported on stderr, their rows get the current
 //! estimate, and the exit status is 0. A malformed file is an error naming the line (exit 1);
-//! bad usage exits 2.
+//! bad usage exits 2. An output closed by its reader (`replay FILE | head`) ends the replay with
+//! status 0.
 
 mod replay_core;
 
@@ -131,6 +132,8 @@ fn main() -> ExitCode {
             eprintln!("replay: {file}: {summary}");
             ExitCode::SUCCESS
         }
+        // like other Unix filters: a reader that stops early (`| head`) is not an error
+        Err(e) if e.closed_output => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("replay: {file}: {e}");
             ExitCode::from(1)

@@ -123,6 +123,9 @@ pub struct ReplayError {
     pub line: Option<usize>,
     /// What is wrong.
     pub message: String,
+    /// The output was closed by its reader (`replay FILE | head`): not a failure of the replay,
+    /// the reader has what it wanted.
+    pub closed_output: bool,
 }
 
 impl ReplayError {
@@ -130,12 +133,14 @@ impl ReplayError {
         ReplayError {
             line: Some(line),
             message: message.into(),
+            closed_output: false,
         }
     }
     fn plain(message: impl Into<String>) -> Self {
         ReplayError {
             line: None,
             message: message.into(),
+            closed_output: false,
         }
     }
 }
@@ -151,7 +156,10 @@ impl fmt::Display for ReplayError {
 
 impl From<io::Error> for ReplayError {
     fn from(e: io::Error) -> Self {
-        ReplayError::plain(format!("I/O error: {e}"))
+        ReplayError {
+            closed_output: e.kind() == io::ErrorKind::BrokenPipe,
+            ..ReplayError::plain(format!("I/O error: {e}"))
+        }
     }
 }
 
