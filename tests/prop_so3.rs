@@ -537,3 +537,40 @@ fn measure() {
     measure_type::<I16F48>();
     measure_type::<I32F32>();
 }
+
+/// `orthogonalize` on ill-conditioned matrices (a rotation times diag(1, 1, s), s down to
+/// 1e-12 in f64 and 1e-5 in f32): the result is a rotation (orthonormal and `det = +1` to a few
+/// ε) and equals the polar factor, which for `R·diag(1, 1, s)` is `R` itself. Unscaled Newton
+/// needs ~log2(1/s) steps to shrink the large singular value and stopped at its cap of 32 with
+/// a non-orthogonal matrix, reported as success.
+#[test]
+fn orthogonalize_ill_conditioned() {
+    fn go<T: Real>(s_min: f64, tol: f64) {
+        let r0 = rexp(
+            &Vector3::new(T::from_f64(0.3), T::from_f64(-0.2), T::from_f64(0.5)),
+            T::one(),
+        );
+        let mut s = 1e-1;
+        while s >= s_min {
+            let d = Matrix3::from_diagonal(&Vector3::new(T::one(), T::one(), T::from_f64(s)));
+            let r =
+                orthogonalize(&(r0 * d)).unwrap_or_else(|e| panic!("{} s = {s:e}: {e}", T::NAME));
+            let (rf, r0f) = (mf(&r), mf(&r0));
+            assert!(
+                orth(&rf) < tol && det_err(&rf) < tol,
+                "{} s = {s:e}: {}",
+                T::NAME,
+                orth(&rf)
+            );
+            assert!(
+                angle(&rf, &r0f) < tol,
+                "{} s = {s:e}: moved {}",
+                T::NAME,
+                angle(&rf, &r0f)
+            );
+            s /= 10.0;
+        }
+    }
+    go::<f64>(1e-12, 1e-13);
+    go::<f32>(1e-5, 1e-5);
+}
