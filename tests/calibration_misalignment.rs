@@ -513,3 +513,32 @@ fn gauss_newton_on_two_attitudes_is_a_rotation_or_an_error() {
     let (ok, err) = check::<f32>(12);
     println!("f32: {ok} rotations, {err} typed errors");
 }
+
+/// The iterated solver on under-determined data (two attitudes: two dip equations for three
+/// unknowns, noise-free and noisy): a typed `Degenerate` error, not a "converged" rotation that
+/// the data do not determine (it used to report convergence). With ten attitudes the same
+/// misalignment is determined and recovered (noise-free: to 1e-9).
+#[test]
+fn iterated_on_two_attitudes_is_degenerate() {
+    let mut rng = attitude::sim::Rng::new(5);
+    let (p_ref, s_ref) = references_from_dip::<f64>(60.0f64.to_radians());
+    for noise in [0.0, 0.01] {
+        for _ in 0..50 {
+            let mut u = || Vector3::new(rng.normal(), rng.normal(), rng.normal());
+            let mis = rexp(&(u() * 0.05), 1.0);
+            let att: Vec<_> = (0..10).map(|_| rexp(&(u() * 3.0), 1.0)).collect();
+            let mut u2 = || Vector3::new(rng.normal(), rng.normal(), rng.normal()) * noise;
+            let pb: Vec<Vector3<f64>> = att.iter().map(|r| r * p_ref + u2()).collect();
+            let sb: Vec<Vector3<f64>> = att.iter().map(|r| mis * (r * s_ref) + u2()).collect();
+            let cfg = MisalignmentConfig::default();
+            let two = solve_iterated(&pb[..2], &sb[..2], &p_ref, &s_ref, &cfg);
+            assert_eq!(two.err(), Some(Error::Degenerate), "noise {noise}");
+            if noise == 0.0 {
+                let m = solve_iterated(&pb, &sb, &p_ref, &s_ref, &cfg).expect("ten attitudes");
+                // (the iteration converges linearly: a few of these stop at the 1000-iteration
+                // cap, short of the 1e-15 tolerance but well within this bound)
+                assert!((m.r_mis - mis).abs().max() < 1e-9);
+            }
+        }
+    }
+}

@@ -13,9 +13,10 @@
 //!   from the input), opt-in with `ATTITUDE_FUZZ_STRICT=1`: when the solver reports convergence, the dip residual is ≤ `1e-3 + 1e4·ε`
 //!   (a loose bound: tests/calibration_misalignment.rs holds the tight ones). Recovery of
 //!   `R_mis` itself is *not* asserted: with few or similar attitudes it is not determined (each
-//!   sample is one scalar constraint). Found by this target: `solve_iterated` reports
+//!   sample is one scalar constraint). Found by this target, fixed: `solve_iterated` reported
 //!   `converged = true` on 2 attitudes (I8F24, dip 0) with `R_mis` 0.057 rad from the truth —
-//!   a point of the solution set, not an error it flags (Gauss–Newton flags `Degenerate`).
+//!   a point of the solution set; it now returns `Degenerate`, as Gauss–Newton does, when the
+//!   normal matrix at its result is singular.
 #![no_main]
 
 use arbitrary::Arbitrary;

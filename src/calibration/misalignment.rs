@@ -216,7 +216,9 @@ fn residual_rms<T: Real>(
 /// [`Error::LengthMismatch`], [`Error::TooFewObservations`] (fewer than 2 samples),
 /// [`Error::NonFinite`], [`Error::ZeroVector`], [`Error::ParallelVectors`] (references parallel,
 /// a sample's primary parallel to its secondary, or all primaries / all secondaries parallel),
-/// and the errors of [`rotation_from_profile_svd`] should an intermediate problem degenerate.
+/// [`Error::Degenerate`] when the attitudes do not vary enough to see all three axes of `R_mis`
+/// (the Gauss–Newton normal matrix at the result is singular to working precision), and the
+/// errors of [`rotation_from_profile_svd`] should an intermediate problem degenerate.
 ///
 /// ```
 /// use attitude::calibration::misalignment::{references_from_dip, solve_iterated, MisalignmentConfig};
@@ -269,6 +271,13 @@ pub fn solve_iterated<T: Real>(
             converged = true;
             break;
         }
+    }
+    // The iteration settles on some rotation even when the data cannot determine one (e.g. two
+    // attitudes: two equations for three unknowns); the criterion of the Gauss–Newton solver
+    // tells: the normal matrix at the result must be positive definite.
+    let (h, _) = normal_equations(primary, secondary, &u, &r)?;
+    if solve_spd3(&h, &Vector3::zeros()).is_none() {
+        return Err(Error::Degenerate);
     }
     Ok(Misalignment {
         r_mis: r,
@@ -333,6 +342,31 @@ pub(crate) fn solve_spd3<T: Real>(h: &Matrix3<T>, g: &Vector3<T>) -> Option<Vect
     }
 }
 
+/// The Gauss–Newton normal equations of the dip constraints at `r` (block means over the
+/// samples): `JᵀJ = mean(j jᵀ)` and `Jᵀf = mean(j f)` with `f = p_b · (Rᵀ s) − cos_ref` and
+/// `j = p_b × (Rᵀ s)`. `JᵀJ` is singular exactly when the attitudes leave a direction of
+/// `R_mis` unobserved.
+fn normal_equations<T: Real>(
+    primary: &[Vector3<T>],
+    secondary: &[Vector3<T>],
+    u: &Unit<T>,
+    r: &Matrix3<T>,
+) -> Result<(Matrix3<T>, Vector3<T>), Error> {
+    let rt = r.transpose();
+    let (zm, zv) = (Matrix3::zeros(), Vector3::zeros());
+    let mut h = BlockMean::<T, _>::new(zm, primary.len());
+    let mut g = BlockMean::<T, _>::new(zv, primary.len());
+    for (p, s) in primary.iter().zip(secondary) {
+        let p = normalize(p)?;
+        let rs = rt * normalize(s)?;
+        let f = p.dot(&rs) - u.cos_ref;
+        let j = p.cross(&rs);
+        h.add(j * j.transpose(), zm);
+        g.add(j * f, zv);
+    }
+    Ok((h.finish(), g.finish()))
+}
+
 /// Gauss–Newton on the per-sample dip constraints `p_b,k · (R_misᵀ s_meas,k) = p_n · s_n`
 /// (see the [module docs](self)), from `R = I`. Same inputs, errors and result as
 /// [`solve_iterated`]; `last_step` is `|δ|` of the last step and `tolerance` applies to it. It
@@ -353,25 +387,13 @@ pub fn solve_gauss_newton<T: Real>(
     config: &MisalignmentConfig<T>,
 ) -> Result<Misalignment<T>, Error> {
     let u = check_inputs(primary, secondary, p_ref, s_ref)?;
-    let n = primary.len();
     let mut r: Matrix3<T> = Matrix3::identity();
     let mut iterations = 0;
     let mut converged = false;
     let mut last_step = T::zero();
     while iterations < config.max_iterations {
-        let rt = r.transpose();
-        let (zm, zv) = (Matrix3::zeros(), Vector3::zeros());
-        let mut h = BlockMean::<T, _>::new(zm, n);
-        let mut g = BlockMean::<T, _>::new(zv, n);
-        for (p, s) in primary.iter().zip(secondary) {
-            let p = normalize(p)?;
-            let rs = rt * normalize(s)?;
-            let f = p.dot(&rs) - u.cos_ref;
-            let j = p.cross(&rs);
-            h.add(j * j.transpose(), zm);
-            g.add(j * f, zv);
-        }
-        let delta = -solve_spd3(&h.finish(), &g.finish()).ok_or(Error::Degenerate)?;
+        let (h, g) = normal_equations(primary, secondary, &u, &r)?;
+        let delta = -solve_spd3(&h, &g).ok_or(Error::Degenerate)?;
         let step = T::hypot3(delta.x, delta.y, delta.z);
         // A step of more than half a turn (or an unrepresentable one) means the linearisation
         // does not hold: the data do not determine R_mis (seen by fuzzing on two attitudes in
