@@ -895,4 +895,12 @@ fn fixed_point_large_readings() {
         "I8F24 vs f64: {}°",
         worst.to_degrees()
     );
+    // the estimated field keeps its scale (the rotations' 1/8 is undone): norm 100 (to 0.1 %),
+    // dip as f64's (its own error, 0.6° here, is the tilt error under this acceleration)
+    let ((n, dip), (_, dip64)) = (g.mag_reference().unwrap(), f.mag_reference().unwrap());
+    assert!((n.to_f64() - 100.0).abs() < 0.1, "norm {n}");
+    assert!(
+        (dip.to_f64() - dip64).abs().to_degrees() < 0.05,
+        "dip {dip} vs {dip64}"
+    );
 }

@@ -432,7 +432,8 @@ impl<T: Real> State<T> {
     /// Validity of the values an update computes from its inputs without a bound. Not checked,
     /// because bounded by construction: `r_lp`/`r_lpv` (a stable low-pass of rotation-matrix
     /// elements in [−1, 1]), the magnetic reference and candidate (low-passes of a validated
-    /// norm and of unit-vector components), the timers (clamped) and the init gains (≤ 1).
+    /// norm and of unit-vector components), the timers (clamped, the start-up ones included)
+    /// and the block sums (checked on the fast path of [`Ahrs::step`], reset by a correction).
     #[inline(always)]
     fn is_valid(&self) -> bool {
         let (g, a, h, b) = (&self.q, &self.q_acc, &self.head, &self.bias);
@@ -722,10 +723,10 @@ impl<T: Real> Ahrs<T> {
     }
 
     /// The corrections, once per block (duration `T = Σ Δt`), from the block means
-    /// `x̄ = Σ x Δt / T` of the gyroscope and of the specific force (sensor frame and
-    /// quasi-inertial frame) and from the last sample's magnetometer. Every time constant of
-    /// these loops is at least 12 blocks long (0.5 s against the default 0.04 s), so the means
-    /// lose nothing they could use.
+    /// `x̄ = Σ x Δt / T` of the gyroscope, of the specific force (in the quasi-inertial frame,
+    /// and rotated back into the sensor frame for the rest low-pass) and of the magnetometer
+    /// (in the quasi-inertial frame). Every time constant of these loops is at least 12 blocks
+    /// long (0.5 s against the default 0.04 s), so the means lose nothing they could use.
     // parallel arrays are indexed together: a range loop is the clearest form
     #[allow(clippy::needless_range_loop)]
     #[inline(never)]
@@ -765,7 +766,7 @@ impl<T: Real> Ahrs<T> {
             let f = self.s.blk_tm * inv + wm;
             let n = T::hypot3(m[0], m[1], m[2]);
             // (f = 1 unless the block had 6D updates)
-            let mn = if f == one { n } else { n / f } * rot_unscale::<T>();
+            let mn = (if f == one { n } else { n / f }) * rot_unscale::<T>();
             if !n.is_valid() || !mn.is_valid() {
                 return Err(Error::Saturated);
             }
@@ -1060,7 +1061,8 @@ impl<T: Real> Ahrs<T> {
     }
 }
 
-/// `[c, 0, 0, s] ⊗ q`: the rotation about NED z with `head = [cos(δ/2), sin(δ/2)]`, then `q`.
+/// `q_δ ⊗ q` with `q_δ = [c, 0, 0, s]`, `head = [c, s] = [cos(δ/2), sin(δ/2)]`: `q`, then the
+/// rotation by `δ` about NED z.
 #[inline(always)]
 fn head_mul<T: Real>(head: &[T; 2], q: &Q<T>) -> Q<T> {
     let [ch, sh] = *head;
