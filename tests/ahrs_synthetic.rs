@@ -238,7 +238,7 @@ fn linear_acceleration<T: Real>() {
         dt,
         |t| [0.1 * t.cos(), -0.2, 0.5],
         a,
-        |_| field(100.0, 60.0, 0.0),
+        |_| field(50.0, 60.0, 0.0),
         [0.0; 3],
     );
     let raw_max = s
@@ -759,8 +759,8 @@ fn degenerate_inputs_keep_a_unit_quaternion() {
 /// 0.05° (inclination and heading) of the same filter correcting on every sample
 /// (`correction_interval = 0`) after the first 30 s (the start-up transients differ). Reason:
 /// every loop's time constant is ≥ 12 intervals, so the block means change its input by
-/// O((interval/τ)²) and its phase by about half an interval (measured: 0.042° inclination,
-/// 0.022° heading, under 6 m/s² linear acceleration). With only
+/// O((interval/τ)²) and its phase by about half an interval (measured: 0.031° inclination,
+/// 0.010° heading, under 6 m/s² linear acceleration). With only
 /// every second update 9D (a magnetometer at half the rate), the heading loop still runs once
 /// per interval on the mean of the readings it had, with the same time constant: same bound
 /// against the per-sample filter given every magnetometer reading.
@@ -781,7 +781,7 @@ fn corrections_per_interval_match_per_sample() {
         dt,
         |t| [0.3 * (0.5 * t).cos(), -0.2, 0.7 * (0.2 * t).sin()],
         a,
-        |_| field(100.0, 60.0, 0.0),
+        |_| field(50.0, 60.0, 0.0),
         [0.0; 3],
     );
     let every = AhrsConfig {
@@ -828,7 +828,7 @@ fn corrections_per_interval_match_per_sample() {
             "gaps {:?}",
             &corrections[..10]
         );
-        // and no less accurate against the truth (RMS total error, measured 0.248° vs 0.254°)
+        // and no less accurate against the truth (RMS total error, measured 0.253° vs 0.254°)
         let rms = sq.map(|x| (x / 6000.0).sqrt().to_degrees());
         assert!(rms[0] < 1.05 * rms[1], "mixed {mixed}: rms {rms:?}");
         assert!(

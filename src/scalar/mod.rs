@@ -84,10 +84,12 @@ pub trait Real:
     /// `cos x` uses `1/2, 1/12, 1/30, 1/56`.
     const SERIES_RECIPROCALS: [Self; 8];
 
-    /// Does arithmetic on an invalid value always give an invalid value? True for IEEE floats
-    /// (NaN and infinities propagate through `+ − × ÷`, and an overflow gives an infinity), so
-    /// a check of the results covers the inputs; false for saturating fixed point (a saturated
-    /// value times a small one is a valid value).
+    /// Does arithmetic on an invalid value give an invalid value? True for IEEE floats: NaN
+    /// propagates through every arithmetic operation and an infinity through `+ − ×` and as a
+    /// dividend (not as a divisor, nor through `min`, `max` or comparisons), and an overflow
+    /// gives an infinity; so where every path from an input to a result is such arithmetic, a
+    /// check of the result covers the input. False for saturating fixed point (a saturated value
+    /// times a small one is a valid value).
     const INVALID_PROPAGATES: bool = false;
 
     /// Nearest value of the type; out-of-range values saturate, NaN maps to zero.
