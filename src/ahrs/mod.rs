@@ -193,7 +193,8 @@ pub struct Status {
     pub rest: bool,
     /// The magnetometer was judged disturbed (norm or dip off the reference).
     pub mag_disturbed: bool,
-    /// The magnetometer corrected the heading in this update (false in 6D mode).
+    /// The magnetometer corrected the heading in the last correction (from the readings of its
+    /// block; false when the block had only 6D updates).
     pub mag_used: bool,
     /// A magnetic reference (norm, dip) is established.
     pub mag_reference: bool,
