@@ -15,16 +15,8 @@
 use arbitrary::Arbitrary;
 use attitude::ahrs::{Ahrs, AhrsConfig};
 use attitude::{Error, Real};
-use attitude_fuzz::{with_type, Dt, Num};
+use attitude_fuzz::{with_type, ImuSample, Num};
 use libfuzzer_sys::fuzz_target;
-
-#[derive(Arbitrary, Debug)]
-struct Sample {
-    gyr: [Num; 3],
-    acc: [Num; 3],
-    mag: Option<[Num; 3]>,
-    dt: Dt,
-}
 
 #[derive(Arbitrary, Debug)]
 struct Input {
@@ -38,7 +30,7 @@ struct Input {
     tau_mag: Option<Num>,
     correction_interval: Option<Num>,
     known_field: Option<[Num; 3]>,
-    samples: Vec<Sample>,
+    samples: Vec<ImuSample>,
 }
 
 fn v3<T: Real>(v: &[Num; 3], k: f64) -> [T; 3] {

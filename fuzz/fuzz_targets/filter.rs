@@ -14,16 +14,8 @@ use attitude::filter::{ComplementaryFilter, Config};
 use attitude::integrate::{Exponential, ForwardEuler, Integrator, RenormMethod, RenormPolicy};
 use attitude::so3::Vector3;
 use attitude::Real;
-use attitude_fuzz::{mf, orth, same, with_type, Dt, Num};
+use attitude_fuzz::{mf, orth, same, with_type, ImuSample, Num};
 use libfuzzer_sys::fuzz_target;
-
-#[derive(Arbitrary, Debug)]
-struct Sample {
-    gyro: [Num; 3],
-    acc: [Num; 3],
-    mag: Option<[Num; 3]>,
-    dt: Dt,
-}
 
 #[derive(Arbitrary, Debug)]
 struct Input {
@@ -35,7 +27,7 @@ struct Input {
     orthogonal: bool,
     triad_init: bool,
     estimate_dip: bool,
-    samples: Vec<Sample>,
+    samples: Vec<ImuSample>,
 }
 
 fn v3<T: Real>(v: &[Num; 3]) -> Vector3<T> {
@@ -76,7 +68,7 @@ fn run<T: Real, I: Integrator>(inp: &Input) {
     for s in inp.samples.iter().take(200) {
         let (r0, b0, n0) = (*f.dcm(), *f.bias(), f.steps());
         let dt = T::from_f64(s.dt.get());
-        match f.update(v3(&s.gyro), v3(&s.acc), s.mag.as_ref().map(v3), dt) {
+        match f.update(v3(&s.gyr), v3(&s.acc), s.mag.as_ref().map(v3), dt) {
             Err(_) => {
                 assert!(same(&r0, f.dcm()), "R changed on error");
                 assert!(

@@ -47,6 +47,20 @@ impl Dt {
     }
 }
 
+/// One IMU sample of arbitrary values, for the estimator targets: gyroscope, accelerometer,
+/// optional magnetometer (a 6D update when absent) and time step.
+#[derive(Arbitrary, Clone, Copy, Debug)]
+pub struct ImuSample {
+    /// Gyroscope (rad/s).
+    pub gyr: [Num; 3],
+    /// Accelerometer (the target picks the unit).
+    pub acc: [Num; 3],
+    /// Magnetometer, if this is a 9D sample.
+    pub mag: Option<[Num; 3]>,
+    /// Time step since the previous sample.
+    pub dt: Dt,
+}
+
 /// The matrix as `f64`.
 pub fn mf<T: Real>(m: &Matrix3<T>) -> Matrix3<f64> {
     m.map(|e| e.to_f64())
