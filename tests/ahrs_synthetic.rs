@@ -101,6 +101,20 @@ fn simulate(
     out
 }
 
+/// Bounded linear acceleration [m/s², NED], one sinusoid per axis (0.9, 1.3 and 1.7 Hz) with
+/// the given amplitudes: what a hand-held or walking sensor sees, and what the inertial-frame
+/// low-pass must reject.
+fn swaying(amp: [f64; 3]) -> impl Fn(f64) -> [f64; 3] {
+    move |t| {
+        let p = 2.0 * std::f64::consts::PI;
+        [
+            amp[0] * (p * 0.9 * t).sin(),
+            amp[1] * (p * 1.3 * t + 1.0).sin(),
+            amp[2] * (p * 1.7 * t).cos(),
+        ]
+    }
+}
+
 fn conv<T: Real>(v: [f64; 3]) -> [T; 3] {
     v.map(T::from_f64)
 }
@@ -224,14 +238,7 @@ fn magnetometer_cannot_tilt() {
 /// 0.7 % of 14 m/s²).
 fn linear_acceleration<T: Real>() {
     let dt = 0.005;
-    let a = |t: f64| {
-        let p = 2.0 * std::f64::consts::PI;
-        [
-            10.0 * (p * 0.9 * t).sin(),
-            8.0 * (p * 1.3 * t + 1.0).sin(),
-            6.0 * (p * 1.7 * t).cos(),
-        ]
-    };
+    let a = swaying([10.0, 8.0, 6.0]);
     let s = simulate(
         euler(0.3, 0.2, 0.0),
         12000,
@@ -767,14 +774,7 @@ fn degenerate_inputs_keep_a_unit_quaternion() {
 #[test]
 fn corrections_per_interval_match_per_sample() {
     let dt = 0.005;
-    let a = |t: f64| {
-        let p = 2.0 * std::f64::consts::PI;
-        [
-            6.0 * (p * 0.9 * t).sin(),
-            5.0 * (p * 1.3 * t + 1.0).sin(),
-            4.0 * (p * 1.7 * t).cos(),
-        ]
-    };
+    let a = swaying([6.0, 5.0, 4.0]);
     let s = simulate(
         euler(0.3, 0.2, 0.5),
         12000,
@@ -850,14 +850,7 @@ fn corrections_per_interval_match_per_sample() {
 #[test]
 fn fixed_point_large_readings() {
     let dt = 0.005;
-    let a = |t: f64| {
-        let p = 2.0 * std::f64::consts::PI;
-        [
-            12.0 * (p * 0.9 * t).sin(),
-            10.0 * (p * 1.3 * t + 1.0).sin(),
-            8.0 * (p * 1.7 * t).cos(),
-        ]
-    };
+    let a = swaying([12.0, 10.0, 8.0]);
     let s = simulate(
         euler(0.3, -0.2, 3.0),
         8000,
