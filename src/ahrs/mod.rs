@@ -91,7 +91,7 @@ mod quat;
 
 use crate::so3::{Matrix3, Quaternion};
 use crate::{Error, Real};
-use quat::{norm2_4, qmul, qrot, renorm_newton, valid, Q, V};
+use quat::{conj, head_mul, norm2_4, qmul, qrot, renorm_newton, valid, Q, V};
 
 /// Parameters of [`Ahrs`]. One default set, physically motivated, for every recording.
 ///
@@ -1060,25 +1060,6 @@ impl<T: Real> Ahrs<T> {
         self.s.bias = bias;
         Ok(())
     }
-}
-
-/// `q_δ ⊗ q` with `q_δ = [c, 0, 0, s]`, `head = [c, s] = [cos(δ/2), sin(δ/2)]`: `q`, then the
-/// rotation by `δ` about NED z.
-#[inline(always)]
-fn head_mul<T: Real>(head: &[T; 2], q: &Q<T>) -> Q<T> {
-    let [ch, sh] = *head;
-    [
-        ch * q[0] - sh * q[3],
-        ch * q[1] - sh * q[2],
-        ch * q[2] + sh * q[1],
-        ch * q[3] + sh * q[0],
-    ]
-}
-
-/// Conjugate (the inverse rotation of a unit quaternion).
-#[inline(always)]
-fn conj<T: Real>(q: &Q<T>) -> Q<T> {
-    [q[0], -q[1], -q[2], -q[3]]
 }
 
 /// Rows 0 and 1 (the horizontal E axes in S coordinates) of the rotation matrix of

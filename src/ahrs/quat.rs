@@ -17,6 +17,25 @@ pub(crate) fn qmul<T: Real>(a: &Q<T>, b: &Q<T>) -> Q<T> {
     ]
 }
 
+/// `q_δ ⊗ q` with `q_δ = [c, 0, 0, s]`, `head = [c, s] = [cos(δ/2), sin(δ/2)]`: `q`, then the
+/// rotation by `δ` about NED z.
+#[inline(always)]
+pub(crate) fn head_mul<T: Real>(head: &[T; 2], q: &Q<T>) -> Q<T> {
+    let [ch, sh] = *head;
+    [
+        ch * q[0] - sh * q[3],
+        ch * q[1] - sh * q[2],
+        ch * q[2] + sh * q[1],
+        ch * q[3] + sh * q[0],
+    ]
+}
+
+/// Conjugate (the inverse rotation of a unit quaternion).
+#[inline(always)]
+pub(crate) fn conj<T: Real>(q: &Q<T>) -> Q<T> {
+    [q[0], -q[1], -q[2], -q[3]]
+}
+
 /// `q ⊗ [0, v] ⊗ q*` for a unit `q`, as `v + w t + q_v × t` with `t = 2 q_v × v`.
 #[inline(always)]
 pub(crate) fn qrot<T: Real>(q: &Q<T>, v: &V<T>) -> V<T> {
