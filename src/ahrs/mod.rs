@@ -91,7 +91,9 @@ mod quat;
 
 use crate::so3::{Matrix3, Quaternion};
 use crate::{Error, Real};
-use quat::{conj, head_mul, norm2_4, qmul, qrot, renorm_newton, valid, Q, V};
+use quat::{
+    conj, conj_head, head_cos_sin, head_mul, norm2_4, qmul, qrot, renorm_newton, valid, Q, V,
+};
 
 /// Parameters of [`Ahrs`]. One default set, physically motivated, for every recording.
 ///
@@ -469,6 +471,19 @@ fn is_zero<T: Real>(v: &V<T>) -> bool {
     v.iter().all(|x| *x == T::zero())
 }
 
+/// Are all values valid? Types whose invalid values propagate (floats) test their sum once: an
+/// infinity or NaN makes it invalid, and so does a sum of finite values beyond the type's range
+/// (reported as [`Error::Saturated`]: such values have no use in a block mean). Fixed point
+/// tests each value, since a saturated sum says nothing about the terms.
+#[inline(always)]
+fn sum_valid<T: Real, const N: usize>(v: &[T; N]) -> bool {
+    if T::INVALID_PROPAGATES {
+        v.iter().fold(T::zero(), |a, x| a + *x).is_valid()
+    } else {
+        T::all_valid(v)
+    }
+}
+
 /// The error of an update whose input failed a check (cold path): [`Error::InvalidTimeStep`] for
 /// an invalid or non-positive `dt`, [`Error::NonFinite`] for an invalid reading,
 /// [`Error::ZeroVector`] for a zero accelerometer or magnetometer, and otherwise
@@ -690,7 +705,7 @@ impl<T: Real> Ahrs<T> {
             // value). Not tested: h (an invalid or too large one fails the series test, and then
             // |h| fails its own test above), q (a product of unit quaternions), Σ h and Σ Δt
             // (the block is shorter than the interval, ≤ 0.5 s).
-            let ok = T::all_valid(&[si[0], si[1], si[2], sm[0], sm[1], sm[2]]);
+            let ok = sum_valid(&[si[0], si[1], si[2], sm[0], sm[1], sm[2]]);
             if !ok {
                 return Err(input_error(gyr, acc, mag, dt));
             }
@@ -708,7 +723,7 @@ impl<T: Real> Ahrs<T> {
         let a_n = qrot(&q, &scale3(acc, rot_scale()));
         let m_n = mag.map(|m| qrot(&q, &scale3(m, rot_scale())));
         let mi = m_n.unwrap_or([one; 3]);
-        let ok = T::all_valid(&[a_n[0], a_n[1], a_n[2], mi[0], mi[1], mi[2]]);
+        let ok = sum_valid(&[a_n[0], a_n[1], a_n[2], mi[0], mi[1], mi[2]]);
         if !ok {
             return Err(input_error(gyr, acc, mag, dt));
         }
@@ -746,10 +761,12 @@ impl<T: Real> Ahrs<T> {
         } else {
             (zero, one)
         };
-        // the parts of q: (q_δ ⊗ q_acc)* rotates NED vectors into the quasi-inertial frame
-        let q_ha_conj = conj(&head_mul(&self.s.head, &self.s.q_acc));
-        let mut q_gyr = qmul(&q_ha_conj, &x.q);
-        renorm_newton(&mut q_gyr);
+        // The parts of q, without forming q_gyr: the 6D orientation q_acc ⊗ q_gyr is q_δ* ⊗ q,
+        // NED vectors come into the 6D frame by q_δ* (a turn by −δ about z) and into the
+        // quasi-inertial frame by q_acc* after it.
+        let q6 = head_mul(&conj_head(&self.s.head), &x.q);
+        let (cd, sd) = head_cos_sin(&self.s.head);
+        let to_6d = |v: &V<T>| [cd * v[0] + sd * v[1], cd * v[1] - sd * v[0], v[2]];
         // The magnetometer's block mean in the quasi-inertial frame (where the Earth's field is
         // constant), as a unit vector and a norm. Samples without one (6D updates) count as
         // zero in m' = Σ m Δt / T, which scales it by f = T_m / T: the norm is |m'|/f.
@@ -781,7 +798,7 @@ impl<T: Real> Ahrs<T> {
                 } else {
                     [m[0] / n, m[1] / n, m[2] / n]
                 };
-                (qrot(&q_ha_conj, &u), mn)
+                (to_6d(&u), mn)
             })
         } else {
             None
@@ -799,7 +816,10 @@ impl<T: Real> Ahrs<T> {
         // the rest threshold of 2 °/s over 0.04 s) otherwise, when the gyroscope test already
         // fails.
         let a_s = scale3(&qrot(&conj(&x.q), &a_n), rot_unscale());
-        let a_i = scale3(&qrot(&q_ha_conj, &a_n), c.inv_g * rot_unscale());
+        let a_i = scale3(
+            &qrot(&conj(&s.q_acc), &to_6d(&a_n)),
+            c.inv_g * rot_unscale(),
+        );
         s.blk_t = zero;
         s.blk_h = [zero; 3];
         s.blk_an = [zero; 3];
@@ -830,7 +850,6 @@ impl<T: Real> Ahrs<T> {
         // ---- accelerometer low-pass in the quasi-inertial frame ----
         // second-order Butterworth y'' = ω²(u − y) − √2 ω y', ω = √2/τ, integrated
         // semi-implicitly (ω T ≪ 1); the first τ seconds take the running mean instead
-        let q6 = qmul(&s.q_acc, &q_gyr);
         let r6 = rot_matrix(&q6);
         let init = s.t_acc_init < c.tau_acc;
         if init {
@@ -884,8 +903,11 @@ impl<T: Real> Ahrs<T> {
         } else {
             large_tilt_correction(a_e)
         };
+        // the new 6D orientation qc ⊗ q_acc ⊗ q_gyr = qc ⊗ q6
+        let mut q6 = q6;
         if let Some(qc) = qc {
             s.q_acc = qmul(&qc, &s.q_acc);
+            q6 = qmul(&qc, &q6);
             if c.bias_motion_on && !rest && !init {
                 // The drift of q_gyr from a bias error e (S frame) reaches the filtered vector
                 // through the same low-pass: correction ≈ −LP(R_ES) e T (horizontal part).
@@ -906,8 +928,12 @@ impl<T: Real> Ahrs<T> {
         // ---- heading from the magnetometer (rotation about the vertical only) ----
         let mut mag_disturbed = false;
         let mut mag_used = false;
-        if let Some((mu, mn)) = mag_mean {
-            let m_e = qrot(&s.q_acc, &mu);
+        if let Some((m6, mn)) = mag_mean {
+            // the mean in the corrected 6D frame
+            let m_e = match qc {
+                Some(qc) => qrot(&qc, &m6),
+                None => m6,
+            };
             let hh = (m_e[0] * m_e[0] + m_e[1] * m_e[1]).sqrt();
             let cur: MagRef<T> = [mn, hh, m_e[2]];
             let k_ref = (dt * c.inv_tau_mag_ref).min(one);
@@ -965,8 +991,7 @@ impl<T: Real> Ahrs<T> {
             mag_disturbed = dist;
             if k > zero && hh > zero {
                 let [ch, sh] = s.head;
-                let cd = ch * ch - sh * sh;
-                let sd = T::TWO * ch * sh;
+                let (cd, sd) = head_cos_sin(&s.head);
                 let x9 = cd * m_e[0] - sd * m_e[1];
                 let y9 = sd * m_e[0] + cd * m_e[1];
                 let [tx, ty] = c.target;
@@ -991,7 +1016,7 @@ impl<T: Real> Ahrs<T> {
             }
         }
 
-        let mut q = head_mul(&s.head, &qmul(&s.q_acc, &q_gyr));
+        let mut q = head_mul(&s.head, &q6);
         renorm_newton(&mut q);
         s.q = q;
         s.started = true;
@@ -1017,8 +1042,7 @@ impl<T: Real> Ahrs<T> {
 
     /// The 6D orientation (gyroscope and accelerometer only, heading from integration).
     pub fn quaternion_6d(&self) -> Quaternion<T> {
-        let [ch, sh] = self.s.head;
-        positive_w(head_mul(&[ch, -sh], &self.s.q))
+        positive_w(head_mul(&conj_head(&self.s.head), &self.s.q))
     }
 
     /// The DCM `R = C_{s←n}` (`v_s = R v_n`) of [`Ahrs::quaternion`].

@@ -30,6 +30,19 @@ pub(crate) fn head_mul<T: Real>(head: &[T; 2], q: &Q<T>) -> Q<T> {
     ]
 }
 
+/// `[cos(−δ/2), sin(−δ/2)]` from `head = [cos(δ/2), sin(δ/2)]`: the inverse heading rotation.
+#[inline(always)]
+pub(crate) fn conj_head<T: Real>(head: &[T; 2]) -> [T; 2] {
+    [head[0], -head[1]]
+}
+
+/// `(cos δ, sin δ)` from `head = [cos(δ/2), sin(δ/2)]` (double-angle formulas).
+#[inline(always)]
+pub(crate) fn head_cos_sin<T: Real>(head: &[T; 2]) -> (T, T) {
+    let [ch, sh] = *head;
+    (ch * ch - sh * sh, T::TWO * ch * sh)
+}
+
 /// Conjugate (the inverse rotation of a unit quaternion).
 #[inline(always)]
 pub(crate) fn conj<T: Real>(q: &Q<T>) -> Q<T> {
