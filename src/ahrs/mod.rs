@@ -92,7 +92,8 @@ mod quat;
 use crate::so3::{Matrix3, Quaternion};
 use crate::{Error, Real};
 use quat::{
-    conj, conj_head, head_cos_sin, head_mul, norm2_4, qmul, qrot, renorm_newton, valid, Q, V,
+    conj, conj_head, head_cos_sin, head_mul, newton_factor, norm2_4, qmul, qrot, renorm_newton,
+    scale4, valid, Q, V,
 };
 
 /// Parameters of [`Ahrs`]. One default set, physically motivated, for every recording.
@@ -656,10 +657,15 @@ impl<T: Real> Ahrs<T> {
         let h = scale3(&sub3(gyr, &s.bias), hdt);
         let h2 = dot3(&h, &h);
         let dq = if h2 <= T::from_f64(1e-2) {
-            // cos|h| and sin|h|/|h| to h⁴ (truncation below |h|⁶/720 ≤ 1.4e-9 at the limit,
-            // below 1e-16 for 1 rad/s at 100 Hz)
-            let w = one - h2 * T::HALF * (one - h2 * T::from_f64(1.0 / 12.0));
-            let f = one - h2 * T::from_f64(1.0 / 6.0) * (one - h2 * T::from_f64(0.05));
+            // cos|h| and sin|h|/|h| to h⁶ (truncation below |h|⁸/40320 ≤ 2.5e-13 at the limit,
+            // and so is the step's norm error |dq|² − 1, which the next sample removes; below
+            // 1e-22 for 1 rad/s at 100 Hz)
+            let w = one
+                - h2 * T::HALF
+                    * (one - h2 * T::from_f64(1.0 / 12.0) * (one - h2 * T::from_f64(1.0 / 30.0)));
+            let f = one
+                - h2 * T::from_f64(1.0 / 6.0)
+                    * (one - h2 * T::from_f64(0.05) * (one - h2 * T::from_f64(1.0 / 42.0)));
             [w, h[0] * f, h[1] * f, h[2] * f]
         } else {
             // |h| without forming h² (which saturates 32-bit fixed point above 11 rad); a step
@@ -674,8 +680,12 @@ impl<T: Real> Ahrs<T> {
             // when a is large (the axis h/a is exact to the last bit)
             [ca, h[0] / a * sa, h[1] / a * sa, h[2] / a * sa]
         };
-        let mut q = qmul(&s.q, &dq);
-        renorm_newton(&mut q);
+        // The Newton factor of the previous q (|q|² = 1 + e → f = (3 − |q|²)/2) scales the
+        // product: it removes e as `renorm_newton` would, but is computed from s.q alongside
+        // the product instead of after it, so the per-sample dependency chain q → q is one
+        // product and one scaling long. This sample's rounding (a few ε) is removed by the next.
+        let f = newton_factor(&s.q);
+        let q = scale4(&qmul(&s.q, &dq), f);
 
         // ---- rest test of this sample: deviations from the rest low-passes ----
         let still = s.blk_still

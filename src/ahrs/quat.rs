@@ -75,10 +75,19 @@ pub(crate) fn norm2_4<T: Real>(q: &Q<T>) -> T {
 /// quaternion that a sample moves by `O(ε)`, it keeps the norm at 1 to the type's resolution.
 #[inline(always)]
 pub(crate) fn renorm_newton<T: Real>(q: &mut Q<T>) {
-    let f = T::one() + T::HALF - T::HALF * norm2_4(q);
-    for c in q.iter_mut() {
-        *c *= f;
-    }
+    *q = scale4(q, newton_factor(q));
+}
+
+/// The factor of [`renorm_newton`], `(3 − |q|²)/2`.
+#[inline(always)]
+pub(crate) fn newton_factor<T: Real>(q: &Q<T>) -> T {
+    T::one() + T::HALF - T::HALF * norm2_4(q)
+}
+
+/// `q k`.
+#[inline(always)]
+pub(crate) fn scale4<T: Real>(q: &Q<T>, k: T) -> Q<T> {
+    [q[0] * k, q[1] * k, q[2] * k, q[3] * k]
 }
 
 /// Is every element valid (finite / not saturated)?
