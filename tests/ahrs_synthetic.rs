@@ -548,13 +548,9 @@ fn invalid_input<T: Real>(huge: T) {
         twin.update(g, a, m, dt).unwrap();
     }
     let nan = T::from_f64(f64::NAN); // NaN for floats; 0 for fixed point (from_f64's fallback)
-    let zero = [T::zero(); 3];
     let cases: Vec<(Result<_, Error>, Error)> = vec![
         (f.update(g, a, m, T::zero()), Error::InvalidTimeStep),
         (f.update(g, a, m, -dt), Error::InvalidTimeStep),
-        (f.update(g, a, zero, dt), Error::ZeroVector),
-        (f.update(g, zero, m, dt), Error::ZeroVector),
-        (f.update_6d(g, zero, dt), Error::ZeroVector),
         (f.update([huge, g[1], g[2]], a, m, dt), Error::NonFinite),
         (f.update(g, [a[0], huge, a[2]], m, dt), Error::NonFinite),
         (f.update(g, a, [m[0], m[1], huge], dt), Error::NonFinite),
@@ -577,6 +573,68 @@ fn invalid_input_rejected_state_untouched() {
     invalid_input::<f64>(f64::INFINITY);
     invalid_input::<f32>(f32::INFINITY);
     invalid_input::<I8F24>(I8F24::from_f64(1e9)); // saturated
+}
+
+/// A zero accelerometer and magnetometer reading is a reading without a direction, not an error
+/// (see `Ahrs::update`). 10 s level at rest (reference field established), then 0.5 s of free
+/// fall (both readings zero, 9D updates) spinning at 2 rad/s about the sensor z axis: every
+/// update is accepted and the orientation is the previous one turned by exactly the integrated
+/// 1 rad (the corrections in the fall see zero means: the inclination low-pass keeps its
+/// direction, no heading correction is made), to the rounding of 50 steps: 1e-12 rad in f64,
+/// 1.2e-5 in f32 (2ε per step, worst case), 6e-5 in I8F24 (about 20 products of resolution
+/// 6e-8 per step); measured 0, 1.8e-7 and 2.4e-6. Then normal readings again: a block whose
+/// magnetometer readings are half zero has half the field's norm and is flagged as a
+/// disturbance.
+fn zero_readings<T: Real>(tol: f64) {
+    let mut f = new::<T>();
+    let dt = 0.01;
+    let (t, td) = (T::from_f64(dt), conv::<T>);
+    let m_n = field(44.0, 65.0, 0.0);
+    let acc = [0.0, 0.0, -G];
+    for _ in 0..1000 {
+        f.update(td([0.0; 3]), td(acc), td(m_n), t).unwrap();
+    }
+    assert!(
+        f.mag_reference().is_some(),
+        "{}: reference at rest",
+        T::NAME
+    );
+    let before = q_of(&f, false);
+    let zero = [T::zero(); 3];
+    for _ in 0..50 {
+        let st = f.update(td([0.0, 0.0, 2.0]), zero, zero, t).unwrap();
+        assert!(
+            !st.mag_used,
+            "{}: no heading correction from zeros",
+            T::NAME
+        );
+    }
+    let expect = qmul(before, axis_angle([0.0, 0.0, 1.0], 1.0));
+    let e = broad_error(q_of(&f, false), expect).total;
+    assert!(
+        e < tol,
+        "{}: after the fall {e} rad from the integrated spin",
+        T::NAME
+    );
+    // back on the ground, turned by 1 rad: the readings of the new attitude, every second
+    // magnetometer reading zero
+    let q = q_of(&f, false);
+    let (a_s, m_s) = (rot_inv(q, acc), rot_inv(q, m_n));
+    let mut flagged = false;
+    for i in 0..20 {
+        let m = if i % 2 == 0 { m_s } else { [0.0; 3] };
+        let st = f.update(td([0.0; 3]), td(a_s), td(m), t).unwrap();
+        flagged |= st.corrected && st.mag_disturbed;
+    }
+    assert!(flagged, "{}: half-zero field blocks flagged", T::NAME);
+    let n2: f64 = q_of(&f, false).iter().map(|x| x * x).sum();
+    assert!((n2 - 1.0).abs() < 1e-5, "{}: |q|² = {n2}", T::NAME);
+}
+#[test]
+fn zero_readings_are_readings_without_direction() {
+    zero_readings::<f64>(1e-12);
+    zero_readings::<f32>(1.2e-5);
+    zero_readings::<I8F24>(6e-5);
 }
 
 #[test]

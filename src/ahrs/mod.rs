@@ -467,11 +467,6 @@ fn rot_unscale<T: Real>() -> T {
     T::from_f64(if T::INVALID_PROPAGATES { 1.0 } else { 8.0 })
 }
 
-#[inline(always)]
-fn is_zero<T: Real>(v: &V<T>) -> bool {
-    v.iter().all(|x| *x == T::zero())
-}
-
 /// Are all values valid? Types whose invalid values propagate (floats) test their sum once: an
 /// infinity or NaN makes it invalid, and so does a sum of finite values beyond the type's range
 /// (reported as [`Error::Saturated`]: such values have no use in a block mean). Fixed point
@@ -486,8 +481,7 @@ fn sum_valid<T: Real, const N: usize>(v: &[T; N]) -> bool {
 }
 
 /// The error of an update whose input failed a check (cold path): [`Error::InvalidTimeStep`] for
-/// an invalid or non-positive `dt`, [`Error::NonFinite`] for an invalid reading,
-/// [`Error::ZeroVector`] for a zero accelerometer or magnetometer, and otherwise
+/// an invalid or non-positive `dt`, [`Error::NonFinite`] for an invalid reading, and otherwise
 /// [`Error::Saturated`] (valid inputs whose results are beyond the type's range).
 #[cold]
 #[inline(never)]
@@ -496,8 +490,6 @@ fn input_error<T: Real>(gyr: &V<T>, acc: &V<T>, mag: Option<&V<T>>, dt: T) -> Er
         Error::InvalidTimeStep
     } else if !valid(gyr) || !valid(acc) || mag.is_some_and(|m| !valid(m)) {
         Error::NonFinite
-    } else if is_zero(acc) || mag.is_some_and(is_zero) {
-        Error::ZeroVector
     } else {
         Error::Saturated
     }
@@ -606,9 +598,16 @@ impl<T: Real> Ahrs<T> {
     /// over the step `dt` (s) since the previous sample.
     ///
     /// Errors (state untouched): [`Error::InvalidTimeStep`], [`Error::NonFinite`] for a NaN,
-    /// infinite or saturated input, [`Error::ZeroVector`] for a zero accelerometer or
-    /// magnetometer, [`Error::Saturated`] if the update would leave an invalid value in the
-    /// state.
+    /// infinite or saturated input, [`Error::Saturated`] if the update would leave an invalid
+    /// value in the state.
+    ///
+    /// A zero accelerometer or magnetometer reading (a free fall, a sensor not ready) is not an
+    /// error but a reading without a direction: the gyroscope is integrated as always, and the
+    /// reading enters the block mean as zero. A block whose specific force sums to zero leaves
+    /// the inclination low-pass to its direction (a low-pass input of zero only shrinks it); a
+    /// block whose field sums to zero gets no heading correction, and zero readings among
+    /// others shrink the mean's norm, which the disturbance test rejects like any field of the
+    /// wrong norm.
     pub fn update(&mut self, gyr: V<T>, acc: V<T>, mag: V<T>, dt: T) -> Result<Status, Error> {
         self.step(&gyr, &acc, Some(&mag), dt)
     }
@@ -642,12 +641,8 @@ impl<T: Real> Ahrs<T> {
                 return Err(input_error(gyr, acc, mag, dt));
             }
         }
-        // the accelerometer is not normalised here (only its direction after the low-pass
-        // matters), and the magnetometer's norm is only formed when a correction reads it: a
-        // zero test suffices
-        if is_zero(acc) || mag.is_some_and(is_zero) {
-            return Err(input_error(gyr, acc, mag, dt));
-        }
+        // No zero test: a zero reading is a reading without a direction (see `update`); the
+        // readings are not normalised here, so nothing divides by their norm.
         let c = &self.c;
         let s = &self.s;
         let one = T::one();
