@@ -205,7 +205,8 @@ mod tests {
 
     #[test]
     fn rows_rejections_and_format() {
-        // Row 3 repeats the timestamp (rejected), row 4 has a zero accelerometer (rejected).
+        // Row 3 repeats the timestamp (rejected), row 4 has a zero accelerometer (accepted: the
+        // estimator takes it as a reading without a direction).
         let text = b"t,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z\n\
 0.00,0.01,0,0,0,0,-9.8,20,0,40\n0.01,0.01,0,0,0,0,-9.8,20,0,40\n0.01,0,0,0,0,0,-9.8,20,0,40\n\
 0.02,0,0,0,0,0,0,20,0,40\n0.03,0,0,0,0,0,-9.8,20,0,40\n";
@@ -213,20 +214,17 @@ mod tests {
         let mut f = default_filter::<f32>().unwrap();
         let mut out = heapless_string::Buf([0; 4096], 0);
         let s = run::<f32, _, _, _, 128>(&mut r, &mut f, &mut out).unwrap();
-        assert_eq!((s.rows, s.accepted, s.rejected), (5, 3, 2));
+        assert_eq!((s.rows, s.accepted, s.rejected), (5, 4, 1));
         let text = core::str::from_utf8(&out.0[..out.1]).unwrap();
         let lines: [&str; 7] = core::array::from_fn(|i| text.lines().nth(i).unwrap_or(""));
         assert_eq!(lines[0], "t,qw,qx,qy,qz");
         assert!(lines[1].starts_with("0.000000000,"));
-        // rejected rows repeat the previous estimate
+        // a rejected row repeats the previous estimate
         assert_eq!(
             lines[2].split_once(',').unwrap().1,
             lines[3].split_once(',').unwrap().1
         );
-        assert_eq!(
-            lines[3].split_once(',').unwrap().1,
-            lines[4].split_once(',').unwrap().1
-        );
+        assert!(lines[4].starts_with("0.020000000,"));
         assert_eq!(lines[6], "");
     }
 }
