@@ -21,6 +21,9 @@ fi
 cargo fuzz --version
 
 cd fuzz
+echo "=== fuzz crate: fmt and clippy ($(( $(date +%s) - start )) s)"
+cargo fmt --check
+cargo clippy --all-targets -- -D warnings
 echo "=== building the fuzz targets ($(( $(date +%s) - start )) s)"
 cargo +nightly fuzz build -O --debug-assertions
 targets=$(cargo +nightly fuzz list)

@@ -60,7 +60,9 @@ fn run<T: Real, I: Integrator>(inp: &Input) {
                 assert_eq!(p.steps(), n_before + 1);
                 // |v|² of the increment the type applied, exactly, in f64
                 let v: f64 = wt.iter().map(|x| (x.to_f64() * dtt.to_f64()).powi(2)).sum();
-                if !(v < 0.5 * T::MAX_F64) || !(v <= 1e6) {
+                // (false for a NaN too)
+                let in_range = v < 0.5 * T::MAX_F64 && v <= 1e6;
+                if !in_range {
                     representable = false;
                 }
                 theta_term += 64.0 * eps * v.max(1.0);

@@ -95,7 +95,8 @@ fn run<T: Real>(inp: &Input) {
     let strict = std::env::var_os("ATTITUDE_FUZZ_STRICT").is_some();
     // and f32 converged with 2.7e-3 on two attitudes: on under-determined streams a converged
     // iteration need not be a solution, so the check is opt-in (ATTITUDE_FUZZ_STRICT=1)
-    if !strict || !dip.is_valid() || !(dip.to_f64().abs() < 1.4) {
+    let moderate_dip = dip.to_f64().abs() < 1.4; // (false for a NaN too)
+    if !strict || !dip.is_valid() || !moderate_dip {
         return;
     }
     let mv = inp.mis.map(|x| x as f64 / 1270.0); // ≤ 0.1 rad per axis

@@ -128,7 +128,8 @@ fn run<T: Real>(inp: &Input) {
         .collect();
     let Ok(b) = attitude_profile(&pf) else { return };
     let Ok(d) = svd3(&b) else { return };
-    if !(d.sigma.y > 1e-2 * d.sigma.x) {
+    let well_conditioned = d.sigma.y > 1e-2 * d.sigma.x; // (false for a NaN too)
+    if !well_conditioned {
         return;
     }
     let tol = 256.0 * T::EPSILON_F64 * d.sigma.x / d.sigma.y;
