@@ -21,9 +21,9 @@
 //! recognised by its magic bytes. Rejected samples (non-finite, repeating or backwards
 //! timestamps, long gaps; zero vectors for the complementary filter, while the default `Ahrs`
 //! takes a zero reading as one without a direction) are counted and reported on stderr, their
-//! rows get the current estimate, and the exit status is 0. A malformed file is an error naming the line (exit 1);
-//! bad usage exits 2. An output closed by its reader (`replay FILE | head`) ends the replay with
-//! status 0.
+//! rows get the current estimate, and the exit status is 0. A malformed file is an error naming
+//! the line (exit 1); bad usage exits 2. An output closed by its reader (`replay FILE | head`)
+//! ends the replay with status 0.
 
 mod replay_core;
 
