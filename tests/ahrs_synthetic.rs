@@ -575,6 +575,22 @@ fn invalid_input_rejected_state_untouched() {
     invalid_input::<I8F24>(I8F24::from_f64(1e9)); // saturated
 }
 
+/// Floats validate the rotated readings of a sample by one test of their sum (`sum_valid`):
+/// finite readings whose sum is beyond the type's range (here on the first update, which
+/// corrects at once) are rejected as `Saturated`, state untouched, like readings that are
+/// infinite themselves (`NonFinite`, above).
+#[test]
+fn float_sums_beyond_range_are_saturated() {
+    let mut f = new::<f32>();
+    let before = format!("{f:?}");
+    let (g, a, m, dt) = ([0.01, 0.0, 0.0], [0.0, 0.0, -9.81], [20.0, 0.0, 40.0], 0.01);
+    let big = [3e38_f32, 3e38, 0.0]; // each component finite, their sum is not
+    assert_eq!(f.update(g, big, m, dt), Err(Error::Saturated));
+    assert_eq!(f.update(g, a, big, dt), Err(Error::Saturated));
+    assert_eq!(before, format!("{f:?}"));
+    f.update(g, a, m, dt).unwrap();
+}
+
 /// A zero accelerometer and magnetometer reading is a reading without a direction, not an error
 /// (see `Ahrs::update`). 10 s level at rest (reference field established), then 0.5 s of free
 /// fall (both readings zero, 9D updates) spinning at 2 rad/s about the sensor z axis: every
