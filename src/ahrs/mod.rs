@@ -89,7 +89,7 @@
 pub mod broad_metric;
 mod quat;
 
-use crate::so3::{Matrix3, Quaternion};
+use crate::so3::{sinc_cos_series, Matrix3, Quaternion};
 use crate::{Error, Real};
 use quat::{
     conj, conj_head, head_cos_sin, head_mul, newton_factor, norm2_4, qmul, qrot, renorm_newton,
@@ -561,16 +561,13 @@ fn running_mean_gain<T: Real>(t: &mut T, dt: T, tau: T) -> T {
     (dt / *t).min(T::one())
 }
 
-/// `(sin φ, cos φ)`: Taylor series for `|φ| ≤ 0.05` (error below `φ⁷/5040 < 2e-13`), exact
-/// otherwise.
+/// `(sin φ, cos φ)`: Taylor series for `|φ| ≤ 0.05` (to φ⁴: error below `φ⁷/5040 < 2e-13`),
+/// exact otherwise.
 #[inline(always)]
 fn sin_cos_small<T: Real>(phi: T) -> (T, T) {
     if phi.abs() <= T::from_f64(0.05) {
-        let p2 = phi * phi;
-        let s =
-            phi * (T::one() - p2 * T::from_f64(1.0 / 6.0) * (T::one() - p2 * T::from_f64(0.05)));
-        let c = T::one() - p2 * T::HALF * (T::one() - p2 * T::from_f64(1.0 / 12.0));
-        (s, c)
+        let (s, c) = sinc_cos_series::<T, 2>(phi * phi);
+        (phi * s, c)
     } else {
         phi.sin_cos()
     }
@@ -652,15 +649,11 @@ impl<T: Real> Ahrs<T> {
         let h = scale3(&sub3(gyr, &s.bias), hdt);
         let h2 = dot3(&h, &h);
         let dq = if h2 <= T::from_f64(1e-2) {
-            // cos|h| and sin|h|/|h| to h⁶ (truncation below |h|⁸/40320 ≤ 2.5e-13 at the limit,
-            // and so is the step's norm error |dq|² − 1, which the next sample removes; below
-            // 1e-22 for 1 rad/s at 100 Hz)
-            let w = one
-                - h2 * T::HALF
-                    * (one - h2 * T::from_f64(1.0 / 12.0) * (one - h2 * T::from_f64(1.0 / 30.0)));
-            let f = one
-                - h2 * T::from_f64(1.0 / 6.0)
-                    * (one - h2 * T::from_f64(0.05) * (one - h2 * T::from_f64(1.0 / 42.0)));
+            // sin|h|/|h| and cos|h| to h⁶ (the series of `rexp`, one term shorter: truncation
+            // below |h|⁸/40320 ≤ 2.5e-13 at the limit, and so is the step's norm error
+            // |dq|² − 1, which the next sample removes; below 1e-22 for 1 rad/s at 100 Hz; the
+            // fourth term would cost 5–10 % of an update's wall-clock time)
+            let (f, w) = sinc_cos_series::<T, 3>(h2);
             [w, h[0] * f, h[1] * f, h[2] * f]
         } else {
             // |h| without forming h² (which saturates 32-bit fixed point above 11 rad); a step
@@ -769,7 +762,7 @@ impl<T: Real> Ahrs<T> {
         // The parts of q, without forming q_gyr: the 6D orientation q_acc ⊗ q_gyr is q_δ* ⊗ q,
         // NED vectors come into the 6D frame by q_δ* (a turn by −δ about z) and into the
         // quasi-inertial frame by q_acc* after it.
-        let q6 = head_mul(&conj_head(&self.s.head), &x.q);
+        let mut q6 = head_mul(&conj_head(&self.s.head), &x.q);
         let (cd, sd) = head_cos_sin(&self.s.head);
         let to_6d = |v: &V<T>| [cd * v[0] + sd * v[1], cd * v[1] - sd * v[0], v[2]];
         // The magnetometer's block mean in the quasi-inertial frame (where the Earth's field is
@@ -908,10 +901,9 @@ impl<T: Real> Ahrs<T> {
         } else {
             large_tilt_correction(a_e)
         };
-        // the new 6D orientation qc ⊗ q_acc ⊗ q_gyr = qc ⊗ q6
-        let mut q6 = q6;
         if let Some(qc) = qc {
             s.q_acc = qmul(&qc, &s.q_acc);
+            // the new 6D orientation qc ⊗ q_acc ⊗ q_gyr = qc ⊗ q6
             q6 = qmul(&qc, &q6);
             if c.bias_motion_on && !rest && !init {
                 // The drift of q_gyr from a bias error e (S frame) reaches the filtered vector

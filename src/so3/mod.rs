@@ -22,6 +22,7 @@ pub use euler::{c1, c2, c3, wrap_angle, Euler};
 pub use metrics::{determinant, frobenius_norm, orthonormality_error, rotation_angle_between};
 pub use quaternion::Quaternion;
 pub use renorm::{orthogonalize, renormalize_premerlani};
+pub(crate) use rexp::sinc_cos_series;
 pub use rexp::{exponential_step, forward_step, rexp, rexp_coefficients, rexp_delta};
 pub use vector::{
     is_valid_matrix, is_valid_vector, mat_mul, mat_mul_add, norm, normalize, skew, vex,

@@ -17,20 +17,33 @@ use crate::Real;
 pub fn rexp_coefficients<T: Real>(v: &Vector3<T>) -> (T, T) {
     let th2 = v.x * v.x + v.y * v.y + v.z * v.z;
     let x2 = th2 * T::HALF * T::HALF;
-    let one = T::one();
     let (s, c) = if x2 <= T::SERIES_X2_LIMIT {
-        let k = T::SERIES_RECIPROCALS;
-        // sin x / x = 1 − x²/6 (1 − x²/20 (1 − x²/42 (1 − x²/72)))
-        let s = one - x2 * k[0] * (one - x2 * k[1] * (one - x2 * k[2] * (one - x2 * k[3])));
-        // cos x = 1 − x²/2 (1 − x²/12 (1 − x²/30 (1 − x²/56)))
-        let c = one - x2 * k[4] * (one - x2 * k[5] * (one - x2 * k[6] * (one - x2 * k[7])));
-        (s, c)
+        sinc_cos_series::<T, 4>(x2)
     } else {
         let x = th2.sqrt() * T::HALF;
         let (sx, cx) = x.sin_cos();
         (sx / x, cx)
     };
     (s * c, s * s * T::HALF)
+}
+
+/// `(sin x / x, cos x)` from `x²`: their Taylor series to `x^{2N}` (`N ≤ 4`) in nested Horner
+/// form with the type's [`Real::SERIES_RECIPROCALS`],
+/// `sin x / x = 1 − x²/6 (1 − x²/20 (1 − x²/42 (1 − x²/72)))`,
+/// `cos x = 1 − x²/2 (1 − x²/12 (1 − x²/30 (1 − x²/56)))`. No trigonometry, no square root,
+/// exact at `x = 0`; the truncation is below `x^{2N+2}/(2N+2)!`, so the caller picks `N` and
+/// the range of `x²` together (`N = 4` up to `T::SERIES_X2_LIMIT` is exact to half the type's
+/// resolution; a per-sample caller with small steps takes fewer terms).
+#[inline(always)]
+pub(crate) fn sinc_cos_series<T: Real, const N: usize>(x2: T) -> (T, T) {
+    let one = T::one();
+    let k = T::SERIES_RECIPROCALS;
+    let (mut s, mut c) = (one, one);
+    for i in (0..N).rev() {
+        s = one - x2 * k[i] * s;
+        c = one - x2 * k[4 + i] * c;
+    }
+    (s, c)
 }
 
 /// `Rexp(ω, Δt) = expm(−[ω×]Δt) = I − (sin θ/θ)[v×] + ((1 − cos θ)/θ²)[v×]²`, `v = ωΔt`,
