@@ -1,11 +1,10 @@
 //! `Ahrs` with its default parameters on the three BROAD trials in `tests/data/broad`
 //! (real IMU, optical ground truth), scored with the BROAD metric exactly as the peers were.
 //!
-//! Bounds: the VQF figures of `tests/data/broad/peer_results.json` (vqf 2.1.2, defaults) where we
-//! meet them; where we do not (trial 02, 9D total and heading) the bound is our measured value
-//! rounded up by about 0.01° and the gap is stated. Cross-type tolerances from the issue: f64
+//! Bounds: the VQF figures of `tests/data/broad/peer_results.json` (vqf 2.1.2, defaults), on
+//! every metric of every trial (the issue's target). Cross-type tolerances from the issue: f64
 //! within 0.01° of f32, I8F24 within 0.05° of f32, on every metric (the measured differences are
-//! below 0.004°: the filters differ only by rounding).
+//! below 0.002°: the filters differ only by rounding).
 
 use attitude::ahrs::broad_metric::BroadAccumulator;
 use attitude::ahrs::{enu_from_ned, Ahrs, AhrsConfig};
@@ -107,13 +106,12 @@ fn check(name: &str, bound: [f64; 4]) {
     }
 }
 
-/// Trial 02: inclination ≤ VQF (0.4288); 9D total measured 1.404 (VQF 1.3817: NOT met, gap
-/// 0.02°), heading 1.345 (VQF 1.3134).
+/// Trial 02 (slow rotation): every metric ≤ VQF (1.3817, 1.3134, 0.4288, 0.4288).
 #[test]
 fn trial_02_undisturbed_slow_rotation() {
     check(
         "02_undisturbed_slow_rotation_B",
-        [1.415, 1.355, 0.4288, 0.4288],
+        [1.3817, 1.3134, 0.4288, 0.4288],
     );
 }
 

@@ -971,3 +971,76 @@ fn fixed_point_large_readings() {
         "dip {dip} vs {dip64}"
     );
 }
+
+/// The heading gain is a scalar Kalman filter's (see `Ahrs` docs): its information time `t`
+/// follows `dt/ds = 1 − q t²` with `q = (ω₀² + |ω|²)/(τ_mag ω_r)²` while the magnetometer
+/// corrects, and `d(1/t)/ds = q` while it is rejected. Oracle, the closed form of that Riccati
+/// equation: a heading step φ in the field (north turns, norm and dip unchanged) decays as
+/// `sinh c / sinh(√q s + c)`, `c = atanh(t₀ √q)`; in the steady state (`t₀ = 1/√q`) that is
+/// `exp(−√q s)`: the time constant `τ_mag ω_r / √(ω₀² + |ω|²)` (36 s at rest, 8.7 s at one
+/// turn per second). After a rejection of `D` seconds, `1/t₀ = √q + q D`: the heading
+/// converges faster (here 8 % less remains after 9.5 s than without the rejection). Level
+/// sensor turning about the vertical at ω for 200 s, then the step (φ = 3°, remainder measured
+/// 10 s later) or, at 90 °/s, first 10 s of a disturbed field (norm +30 %); the rejection lasts
+/// `mag_min_undisturbed_time` beyond the disturbance. Tolerance on the remainder, relative:
+/// floats 0.5 % (measured ≤ 0.23 %: the filter is discrete, blocks of 0.04 s against time
+/// constants ≥ 4 s), I8F24 1.5 % (measured ≤ 0.8 %: a gain of 0.005 and a heading step of
+/// 2e-4 rad per block carry its 6e-8 resolution).
+fn heading_gain<T: Real>(tol: f64) {
+    let dt = 0.01;
+    let cfg = AhrsConfig::default();
+    let phi = 3.0;
+    for (rate, disturbed) in [
+        (0.0, false),
+        (90.0, false),
+        (360.0, false),
+        (720.0, false),
+        (90.0, true),
+    ] {
+        let w = move |_: f64| [0.0, 0.0, f64::to_radians(rate)];
+        // rejected: the disturbance, then the undisturbed time it takes to trust the field
+        let (d, rejected) = if disturbed {
+            (10.0, 10.0 + cfg.mag_min_undisturbed_time)
+        } else {
+            (0.0, 0.0)
+        };
+        let t_step = 200.0 + d;
+        let m = move |t: f64| {
+            if t >= t_step {
+                field(48.0, 60.0, phi)
+            } else if t >= 200.0 {
+                field(48.0 * 1.3, 60.0, 0.0)
+            } else {
+                field(48.0, 60.0, 0.0)
+            }
+        };
+        let n = ((t_step + 10.0) / dt) as usize + 1;
+        let s = simulate(euler(0.0, 0.0, 0.0), n, dt, w, zero3, m, [0.0; 3]);
+        let mut f = Ahrs::<T>::new(&cfg).unwrap();
+        run(&mut f, &s, dt, true);
+        // the heading error relative to the new north is the remainder of the step
+        let q_new = qmul(axis_angle([0.0, 0.0, 1.0], -phi.to_radians()), s[n - 1].q);
+        let left = broad_error(q_of(&f, false), q_new).heading.to_degrees() / phi;
+        let sq = (cfg.mag_min_rate.powi(2) + rate.to_radians().powi(2)).sqrt()
+            / (cfg.tau_mag * cfg.mag_tau_rate);
+        let s_corr = t_step + 10.0 - 200.0 - rejected;
+        let want = if rejected > 0.0 {
+            let c = (1.0 / (1.0 + sq * rejected)).atanh();
+            c.sinh() / (sq * s_corr + c).sinh()
+        } else {
+            (-sq * s_corr).exp()
+        };
+        assert!(
+            (left / want - 1.0).abs() < tol,
+            "{} {rate} °/s, disturbed first: {disturbed}: remainder {left} vs {want}",
+            T::NAME
+        );
+    }
+}
+
+#[test]
+fn heading_gain_follows_rotation_and_rejection() {
+    heading_gain::<f64>(5e-3);
+    heading_gain::<f32>(5e-3);
+    heading_gain::<I8F24>(1.5e-2);
+}

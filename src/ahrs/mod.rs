@@ -106,8 +106,17 @@ pub struct AhrsConfig {
     /// Time constant of the inertial-frame accelerometer low-pass (default 3 s: longer than
     /// typical human/robot accelerations, short against gyro drift).
     pub tau_acc: f64,
-    /// Heading correction time constant (default 9 s).
+    /// Heading correction time constant while the sensor turns at [`AhrsConfig::mag_tau_rate`]
+    /// (default 9 s). The time constant varies as `τ_mag ω_r / √(ω₀² + |ω|²)` with the
+    /// rotation rate `|ω|` (see the [module docs](self)).
     pub tau_mag: f64,
+    /// The rotation rate `ω_r` at which the heading time constant is about `tau_mag`
+    /// (default 360 °/s, one turn per second).
+    pub mag_tau_rate: f64,
+    /// The heading's drift floor `ω₀` (default 90 °/s): below this rotation rate the gyroscope
+    /// heading is trusted as at this rate (bias residuals drift without rotation), so the
+    /// heading time constant is at most `tau_mag ω_r / ω₀` (36 s by default).
+    pub mag_min_rate: f64,
     /// Rest detection: gyro deviation threshold (default 2 °/s).
     pub rest_th_gyr: f64,
     /// Rest detection: accelerometer deviation threshold, in the unit of `gravity`
@@ -163,6 +172,8 @@ impl Default for AhrsConfig {
             gravity: 9.81,
             tau_acc: 3.0,
             tau_mag: 9.0,
+            mag_tau_rate: 360.0 * deg,
+            mag_min_rate: 90.0 * deg,
             rest_th_gyr: 2.0 * deg,
             rest_th_acc: 0.5 / 9.81,
             rest_filter_tau: 0.5,
@@ -210,8 +221,9 @@ struct Coeffs<T> {
     tau_acc: T,
     w2: T,
     two_zeta_w: T,
-    inv_tau_mag: T,
-    tau_mag: T,
+    /// `1/(τ_mag ω_r)`, `ω₀/(τ_mag ω_r)`: the heading's process noise (see [`Ahrs::correct`]).
+    inv_tau_rate: T,
+    head_q0: T,
     rest_th_gyr2: T,
     rest_th_acc2: T,
     inv_rest_tau: T,
@@ -257,10 +269,12 @@ struct State<T> {
     gyr_lp: V<T>,
     acc_lp_s: V<T>,
     rest_t: T,
-    /// Time the accelerometer / magnetometer loop has run, up to its time constant (while
-    /// below it, the loop takes the running mean).
+    /// Time the accelerometer loop has run, up to its time constant (while below it, the loop
+    /// takes the running mean).
     t_acc_init: T,
-    t_mag_init: T,
+    /// The heading's information as a time: the heading offset is the mean of the last
+    /// `head_t` seconds of magnetometer headings (see [`Ahrs::correct`]).
+    head_t: T,
     mag_ref: MagRef<T>,
     mag_ref_valid: bool,
     cand: MagRef<T>,
@@ -351,8 +365,14 @@ impl<T: Real> Coeffs<T> {
             tau_acc: conv(finite_pos(cfg.tau_acc)?)?,
             w2: conv(2.0 / (cfg.tau_acc * cfg.tau_acc))?,
             two_zeta_w: conv(2.0 / cfg.tau_acc)?,
-            inv_tau_mag: conv(1.0 / finite_pos(cfg.tau_mag)?)?,
-            tau_mag: conv(cfg.tau_mag)?,
+            inv_tau_rate: conv(1.0 / (finite_pos(cfg.tau_mag)? * finite_pos(cfg.mag_tau_rate)?))?,
+            head_q0: {
+                let x = finite_pos(cfg.mag_min_rate)? / (cfg.tau_mag * cfg.mag_tau_rate);
+                // the heading's information time stays below 1/x (with the last block's
+                // duration on top): the type must hold it
+                conv(2.0 / x)?;
+                conv(x * x)?
+            },
             rest_th_gyr2: conv({
                 let x = finite_pos(cfg.rest_th_gyr)?;
                 x * x
@@ -416,7 +436,7 @@ impl<T: Real> State<T> {
             acc_lp_s: [z; 3],
             rest_t: z,
             t_acc_init: z,
-            t_mag_init: z,
+            head_t: z,
             mag_ref: c.known_ref.unwrap_or([z; 3]),
             mag_ref_valid: c.known_ref.is_some(),
             cand: [z; 3],
@@ -969,24 +989,32 @@ impl<T: Real> Ahrs<T> {
                 s.cand_t = zero;
                 s.cand = cur;
             }
-            // gain
-            let mut k = dt * c.inv_tau_mag;
-            if dist {
-                if s.reject_t <= c.mag_max_reject_t {
-                    s.reject_t = (s.reject_t + dt).min(c.mag_max_reject_t + dt);
-                    k = zero;
-                } else {
-                    k *= c.inv_mag_reject_factor;
-                }
-            } else {
+            // Gain: a scalar Kalman filter of the heading offset, in its time form (see
+            // `head_t`). The block's heading counts for its duration (less after a long
+            // rejection, nothing while rejected). Time passing with rotation rate ω first
+            // takes information away: t ← t / (1 + t T q), q = (ω₀² + |ω|²)/(τ_mag ω_r)².
+            let w = if !dist {
                 s.reject_t = (s.reject_t - c.mag_reject_factor * dt).max(zero);
-            }
-            if s.t_mag_init < c.tau_mag {
-                k = k.max(running_mean_gain(&mut s.t_mag_init, dt, c.tau_mag));
-            }
-            let k = k.min(one);
+                one
+            } else if s.reject_t <= c.mag_max_reject_t {
+                s.reject_t = (s.reject_t + dt).min(c.mag_max_reject_t + dt);
+                zero
+            } else {
+                c.inv_mag_reject_factor
+            };
+            let wr = scale3(&sub3(&gyr, &s.bias), c.inv_tau_rate);
+            let q = c.head_q0 + dot3(&wr, &wr);
+            s.head_t = s.head_t / (one + s.head_t * dt * q);
+            let k = if w > zero && hh > zero {
+                let tm = dt * w;
+                let k = tm / (s.head_t + tm);
+                s.head_t += tm;
+                k
+            } else {
+                zero
+            };
             mag_disturbed = dist;
-            if k > zero && hh > zero {
+            if k > zero {
                 let [ch, sh] = s.head;
                 let (cd, sd) = head_cos_sin(&s.head);
                 let x9 = cd * m_e[0] - sd * m_e[1];
