@@ -672,15 +672,28 @@ fn invalid_config_rejected() {
             mag_field: Some([0.0, 0.0, 40.0]),
             ..AhrsConfig::default()
         },
+        AhrsConfig {
+            mag_min_rate: 0.0,
+            ..AhrsConfig::default()
+        },
     ] {
         assert_eq!(Ahrs::<f32>::new(&cfg).err(), Some(Error::InvalidConfig));
     }
-    // 1/τ for a 1 ms time constant is 1000: not representable in I8F24
-    let cfg = AhrsConfig {
-        tau_mag: 1e-3,
-        ..AhrsConfig::default()
-    };
-    assert_eq!(Ahrs::<I8F24>::new(&cfg).err(), Some(Error::InvalidConfig));
+    // 1/τ for a 1 ms time constant is 1000: not representable in I8F24; nor is the heading
+    // filter's longest time constant τ_mag ω₁/ω₀ (twice) = 2 × 9 s × 360/4.5 = 1440 s
+    for cfg in [
+        AhrsConfig {
+            tau_mag: 1e-3,
+            ..AhrsConfig::default()
+        },
+        AhrsConfig {
+            mag_min_rate: 4.5f64.to_radians(),
+            ..AhrsConfig::default()
+        },
+    ] {
+        assert_eq!(Ahrs::<I8F24>::new(&cfg).err(), Some(Error::InvalidConfig));
+        assert!(Ahrs::<f32>::new(&cfg).is_ok());
+    }
 }
 
 proptest! {
@@ -973,11 +986,11 @@ fn fixed_point_large_readings() {
 }
 
 /// The heading gain is a scalar Kalman filter's (see `Ahrs` docs): its information time `t`
-/// follows `dt/ds = 1 − q t²` with `q = (ω₀² + |ω|²)/(τ_mag ω_r)²` while the magnetometer
+/// follows `dt/ds = 1 − q t²` with `q = (ω₀² + |ω|²)/(τ_mag ω₁)²` (ω₁ one turn per second) while the magnetometer
 /// corrects, and `d(1/t)/ds = q` while it is rejected. Oracle, the closed form of that Riccati
 /// equation: a heading step φ in the field (north turns, norm and dip unchanged) decays as
 /// `sinh c / sinh(√q s + c)`, `c = atanh(t₀ √q)`; in the steady state (`t₀ = 1/√q`) that is
-/// `exp(−√q s)`: the time constant `τ_mag ω_r / √(ω₀² + |ω|²)` (36 s at rest, 8.7 s at one
+/// `exp(−√q s)`: the time constant `τ_mag ω₁ / √(ω₀² + |ω|²)` (36 s at rest, 8.7 s at one
 /// turn per second). After a rejection of `D` seconds, `1/t₀ = √q + q D`: the heading
 /// converges faster (here 8 % less remains after 9.5 s than without the rejection). Level
 /// sensor turning about the vertical at ω for 200 s, then the step (φ = 3°, remainder measured
@@ -1022,7 +1035,7 @@ fn heading_gain<T: Real>(tol: f64) {
         let q_new = qmul(axis_angle([0.0, 0.0, 1.0], -phi.to_radians()), s[n - 1].q);
         let left = broad_error(q_of(&f, false), q_new).heading.to_degrees() / phi;
         let sq = (cfg.mag_min_rate.powi(2) + rate.to_radians().powi(2)).sqrt()
-            / (cfg.tau_mag * cfg.mag_tau_rate);
+            / (cfg.tau_mag * 2.0 * std::f64::consts::PI);
         let s_corr = t_step + 10.0 - 200.0 - rejected;
         let want = if rejected > 0.0 {
             let c = (1.0 / (1.0 + sq * rejected)).atanh();

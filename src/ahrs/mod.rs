@@ -31,8 +31,8 @@
 //!    `g` enough to be detected, and a vertical one changes the norm without tilting).
 //! 3. `q_δ` is a rotation about the **vertical** axis only, so the magnetometer can change the
 //!    heading but never the inclination. The magnetometer, rotated by `q_acc ⊗ q_gyr`, gives a
-//!    horizontal direction; `δ` moves towards the angle that aligns it with north at the rate
-//!    `1/τ_mag`.
+//!    horizontal direction; `δ` moves towards the angle that aligns it with north, with the
+//!    gain of a scalar Kalman filter (below).
 //!
 //! The state holds `q` itself (so reading it costs nothing), `q_acc` and `q_δ`; every sample
 //! integrates `q ← q ⊗ exp(ω Δt / 2)`, and a correction recovers `q_gyr = (q_δ ⊗ q_acc)* ⊗ q`,
@@ -59,9 +59,24 @@
 //!   tracked while undisturbed ([`AhrsConfig::tau_mag_ref`]); a different field that stays
 //!   consistent for [`AhrsConfig::mag_new_time`] while the sensor rotates (a homogeneous field
 //!   keeps its norm and dip under rotation, a local disturbance does not) replaces it.
+//! * **Heading gain from the rotation rate**: the magnetometer's heading carries errors that
+//!   depend on the orientation (residual hard and soft iron, field gradients), which average
+//!   out only over many orientations, so it is worth averaging for as long as the gyroscope
+//!   holds the heading; and the gyroscope's heading drift comes mostly from rotation (scale
+//!   factor and axis misalignment errors turn a rotation into a heading error), not from time.
+//!   So `δ` is a scalar Kalman filter's estimate whose process noise grows with the rotation
+//!   rate: `Q ∝ ω₀² + |ω|²` (`ω` the bias-corrected block-mean rate, `ω₀` =
+//!   [`AhrsConfig::mag_min_rate`] a floor for drifts without rotation). Kept in its time form
+//!   `t = R/P` (the heading is as good as the mean of the last `t` seconds of magnetometer
+//!   headings): a block of duration `T` that corrects adds `T` (gain `T/(t + T)`), and time
+//!   divides, `t ← t/(1 + t T q)`, `q = (ω₀² + |ω|²)/(τ_mag ω₁)²`, `ω₁` one turn per second
+//!   (2π rad/s). The steady state is the time constant `τ_mag ω₁ / √(ω₀² + |ω|²)`: 36 s
+//!   at rest, 8.7 s at one turn per second. A rejected block adds nothing, so after a rejection
+//!   in motion the heading converges faster.
 //! * **Fast initial convergence**: during the first `τ` of each low-pass its gain is `T/t`, `t`
 //!   the time it has run (the running mean over time, whatever the step lengths), so the first
-//!   sample already gives the inclination, and the heading converges during the first `τ_mag`.
+//!   sample already gives the inclination; the heading filter starts with `t = 0`, so its first
+//!   gain is 1 and it is a running mean until `t` meets its steady state.
 //! * **Multi-rate**: every sample integrates the gyroscope and adds to the block sums; the
 //!   loops above run once per [`AhrsConfig::correction_interval`] on the block means (the
 //!   specific force and the magnetometer averaged in the quasi-inertial frame, where gravity
@@ -106,16 +121,14 @@ pub struct AhrsConfig {
     /// Time constant of the inertial-frame accelerometer low-pass (default 3 s: longer than
     /// typical human/robot accelerations, short against gyro drift).
     pub tau_acc: f64,
-    /// Heading correction time constant while the sensor turns at [`AhrsConfig::mag_tau_rate`]
-    /// (default 9 s). The time constant varies as `τ_mag ω_r / √(ω₀² + |ω|²)` with the
-    /// rotation rate `|ω|` (see the [module docs](self)).
+    /// Heading correction time constant while the sensor turns at one turn per second
+    /// (`ω₁` = 2π rad/s; default 9 s). It varies with the rotation rate `|ω|` as
+    /// `τ_mag ω₁ / √(ω₀² + |ω|²)` (see the [module docs](self)): the heading is averaged over
+    /// about `τ_mag` turns when the sensor turns fast.
     pub tau_mag: f64,
-    /// The rotation rate `ω_r` at which the heading time constant is about `tau_mag`
-    /// (default 360 °/s, one turn per second).
-    pub mag_tau_rate: f64,
     /// The heading's drift floor `ω₀` (default 90 °/s): below this rotation rate the gyroscope
     /// heading is trusted as at this rate (bias residuals drift without rotation), so the
-    /// heading time constant is at most `tau_mag ω_r / ω₀` (36 s by default).
+    /// heading time constant is at most `τ_mag ω₁ / ω₀` (36 s by default).
     pub mag_min_rate: f64,
     /// Rest detection: gyro deviation threshold (default 2 °/s).
     pub rest_th_gyr: f64,
@@ -150,7 +163,8 @@ pub struct AhrsConfig {
     pub mag_new_min_gyr: f64,
     /// Longest magnetic rejection before the heading correction resumes (default 60 s).
     pub mag_max_rejection_time: f64,
-    /// After `mag_max_rejection_time` the heading gain is divided by this (default 2).
+    /// After `mag_max_rejection_time` a disturbed block counts for its duration divided by this
+    /// (the heading gain is divided by about this; default 2).
     pub mag_rejection_factor: f64,
     /// A known field in NED (any unit). `None` (default): the reference is estimated and heading
     /// zero is magnetic north. `Some(f)`: norm and dip are taken from `f`, and heading zero is
@@ -172,7 +186,6 @@ impl Default for AhrsConfig {
             gravity: 9.81,
             tau_acc: 3.0,
             tau_mag: 9.0,
-            mag_tau_rate: 360.0 * deg,
             mag_min_rate: 90.0 * deg,
             rest_th_gyr: 2.0 * deg,
             rest_th_acc: 0.5 / 9.81,
@@ -221,7 +234,7 @@ struct Coeffs<T> {
     tau_acc: T,
     w2: T,
     two_zeta_w: T,
-    /// `1/(τ_mag ω_r)`, `ω₀/(τ_mag ω_r)`: the heading's process noise (see [`Ahrs::correct`]).
+    /// `1/(τ_mag ω₁)` and `(ω₀/(τ_mag ω₁))²`: the heading's process noise (see [`Ahrs::correct`]).
     inv_tau_rate: T,
     head_q0: T,
     rest_th_gyr2: T,
@@ -247,6 +260,10 @@ struct Coeffs<T> {
     target: [T; 2],
     known_ref: Option<[T; 3]>,
 }
+
+/// `ω₁`, one turn per second (rad/s): [`AhrsConfig::tau_mag`] is the heading time constant at
+/// about this rotation rate.
+const TURN_RATE: f64 = 2.0 * core::f64::consts::PI;
 
 /// Magnetic reference `[norm, cos dip, sin dip]` (dip positive downwards).
 type MagRef<T> = [T; 3];
@@ -365,9 +382,9 @@ impl<T: Real> Coeffs<T> {
             tau_acc: conv(finite_pos(cfg.tau_acc)?)?,
             w2: conv(2.0 / (cfg.tau_acc * cfg.tau_acc))?,
             two_zeta_w: conv(2.0 / cfg.tau_acc)?,
-            inv_tau_rate: conv(1.0 / (finite_pos(cfg.tau_mag)? * finite_pos(cfg.mag_tau_rate)?))?,
+            inv_tau_rate: conv(1.0 / (finite_pos(cfg.tau_mag)? * TURN_RATE))?,
             head_q0: {
-                let x = finite_pos(cfg.mag_min_rate)? / (cfg.tau_mag * cfg.mag_tau_rate);
+                let x = finite_pos(cfg.mag_min_rate)? / (cfg.tau_mag * TURN_RATE);
                 // the heading's information time stays below 1/x (with the last block's
                 // duration on top): the type must hold it
                 conv(2.0 / x)?;
@@ -992,7 +1009,7 @@ impl<T: Real> Ahrs<T> {
             // Gain: a scalar Kalman filter of the heading offset, in its time form (see
             // `head_t`). The block's heading counts for its duration (less after a long
             // rejection, nothing while rejected). Time passing with rotation rate ω first
-            // takes information away: t ← t / (1 + t T q), q = (ω₀² + |ω|²)/(τ_mag ω_r)².
+            // takes information away: t ← t / (1 + t T q), q = (ω₀² + |ω|²)/(τ_mag ω₁)².
             let w = if !dist {
                 s.reject_t = (s.reject_t - c.mag_reject_factor * dt).max(zero);
                 one
@@ -1002,9 +1019,13 @@ impl<T: Real> Ahrs<T> {
             } else {
                 c.inv_mag_reject_factor
             };
-            let wr = scale3(&sub3(&gyr, &s.bias), c.inv_tau_rate);
-            let q = c.head_q0 + dot3(&wr, &wr);
-            s.head_t = s.head_t / (one + s.head_t * dt * q);
+            // (t = 0, no information yet, has none to lose: skipping it also keeps 0 × ∞ out
+            // when a tiny τ_mag makes q overflow)
+            if s.head_t > zero {
+                let wr = scale3(&sub3(&gyr, &s.bias), c.inv_tau_rate);
+                let q = c.head_q0 + dot3(&wr, &wr);
+                s.head_t = s.head_t / (one + s.head_t * dt * q);
+            }
             let k = if w > zero && hh > zero {
                 let tm = dt * w;
                 let k = tm / (s.head_t + tm);
