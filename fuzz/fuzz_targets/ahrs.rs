@@ -28,6 +28,8 @@ struct Input {
     /// Optional changes of time constants (seconds, `Num` values; non-positive ones refused).
     tau_acc: Option<Num>,
     tau_mag: Option<Num>,
+    /// The heading filter's drift floor (rad/s).
+    mag_min_rate: Option<Num>,
     correction_interval: Option<Num>,
     known_field: Option<[Num; 3]>,
     samples: Vec<ImuSample>,
@@ -50,6 +52,9 @@ fn run<T: Real>(inp: &Input) {
     }
     if let Some(t) = inp.tau_mag {
         cfg.tau_mag = t.get();
+    }
+    if let Some(w) = inp.mag_min_rate {
+        cfg.mag_min_rate = w.get();
     }
     if let Some(t) = inp.correction_interval {
         cfg.correction_interval = t.get();
