@@ -123,8 +123,8 @@ pub struct AhrsConfig {
     pub tau_acc: f64,
     /// Heading correction time constant while the sensor turns at one turn per second
     /// (`ω₁` = 2π rad/s; default 9 s). It varies with the rotation rate `|ω|` as
-    /// `τ_mag ω₁ / √(ω₀² + |ω|²)` (see the [module docs](self)): the heading is averaged over
-    /// about `τ_mag` turns when the sensor turns fast.
+    /// `τ_mag ω₁ / √(ω₀² + |ω|²)` (see the [module docs](self)): when the sensor turns fast,
+    /// the heading is averaged over about `τ_mag × 1 turn/s` turns (9).
     pub tau_mag: f64,
     /// The heading's drift floor `ω₀` (default 90 °/s): below this rotation rate the gyroscope
     /// heading is trusted as at this rate (bias residuals drift without rotation), so the
@@ -473,8 +473,10 @@ impl<T: Real> State<T> {
     /// Validity of the values an update computes from its inputs without a bound. Not checked,
     /// because bounded by construction: `r_lp`/`r_lpv` (a stable low-pass of rotation-matrix
     /// elements in [−1, 1]), the magnetic reference and candidate (low-passes of a validated
-    /// norm and of unit-vector components), the timers (clamped, the start-up ones included)
-    /// and the block sums (checked on the fast path of [`Ahrs::step`], reset by a correction).
+    /// norm and of unit-vector components), the timers (clamped, the start-up ones included),
+    /// the heading's information time (its recursion keeps it below `1/√q₀` plus a block, which
+    /// `Coeffs::new` checks the type can hold) and the block sums (checked on the fast path of
+    /// [`Ahrs::step`], reset by a correction).
     #[inline(always)]
     fn is_valid(&self) -> bool {
         let (g, a, h, b) = (&self.q, &self.q_acc, &self.head, &self.bias);
