@@ -339,9 +339,12 @@ proptest! {
         check::<I8F24>(&p64.iter().map(|(a, b, w)| WeightedPair::new(b.map(I8F24::from_f64), a.map(I8F24::from_f64), I8F24::from_f64(*w))).collect::<Vec<_>>())?;
     }
 
-    /// Noise-free random problems: both solvers return the truth (f64) to `1e-14 + 1e-15 σ₁/σ₂`:
+    /// Noise-free random problems: both solvers return the truth (f64) to `1e-14 + c σ₁/σ₂`:
     /// rounding (a few ε) amplified by the condition σ₁/σ₂ of the rotation about the least
-    /// determined axis (draws with σ₂ < 1e-3 σ₁ are skipped, so at most 1e-12).
+    /// determined axis (draws with σ₂ < 1e-3 σ₁ are skipped). `c`: SVD 1e-15 (4.5 ε; measured
+    /// at most 1.07 ε over 6 million draws), q-method 3e-15 (13.5 ε; measured at most 5.55 ε:
+    /// its eigenvector carries the eigen-solver's stopping tolerance too, divided by the
+    /// eigen-gap 2σ₂ for two pairs; 1e-15 failed a draw at 5.1 ε, kept in the regressions).
     #[test]
     fn solvers_exact_on_noise_free(
         rv in prop::array::uniform3(-3.0f64..3.0),
@@ -357,8 +360,9 @@ proptest! {
         prop_assume!(d.sigma.y > 1e-3 * d.sigma.x);
         let rs = solve_svd(&pairs).unwrap();
         let rq = solve_q_method_dcm(&pairs).unwrap();
-        let tol = 1e-14 + 1e-15 * d.sigma.x / d.sigma.y;
-        prop_assert!(frobenius_norm(&(rs - r)) <= tol, "{} {tol}", frobenius_norm(&(rs - r)));
-        prop_assert!(frobenius_norm(&(rq - r)) <= tol, "{} {tol}", frobenius_norm(&(rq - r)));
+        let cond = d.sigma.x / d.sigma.y;
+        let (tol_s, tol_q) = (1e-14 + 1e-15 * cond, 1e-14 + 3e-15 * cond);
+        prop_assert!(frobenius_norm(&(rs - r)) <= tol_s, "{} {tol_s}", frobenius_norm(&(rs - r)));
+        prop_assert!(frobenius_norm(&(rq - r)) <= tol_q, "{} {tol_q}", frobenius_norm(&(rq - r)));
     }
 }

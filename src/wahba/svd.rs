@@ -140,8 +140,13 @@ pub fn svd3<T: Real>(a: &Matrix3<T>) -> Result<Svd3<T>, Error> {
     let w2 = ws.column(1).into_owned();
     let w3 = ws.column(2).into_owned();
     let u1 = normalize(&w1).unwrap_or_else(|_| Vector3::x());
-    // Re-orthogonalise w2 against u1 (it is orthogonal up to rounding) before normalising.
-    let u2 = normalize(&(w2 - u1 * u1.dot(&w2))).unwrap_or_else(|_| orthogonal_unit(&u1));
+    // Re-orthogonalise w2 against u1 (it is orthogonal up to rounding) before normalising, on
+    // its unit vector: the projection's rounding (an absolute LSB or so) would otherwise be
+    // relative to |w2|, which is σ₂/σ₁ and can be small (measured in I8F24: σ₂/σ₁ = 3e-4 left
+    // U 1.0e-5 off orthonormal, 170 LSB).
+    let u2 = normalize(&w2)
+        .and_then(|n2| normalize(&(n2 - u1 * u1.dot(&n2))))
+        .unwrap_or_else(|_| orthogonal_unit(&u1));
     let mut u3 = u1.cross(&u2);
     let mut s3 = w3.dot(&u3);
     if s3 < T::zero() {
