@@ -2,11 +2,11 @@
 //! Properties:
 //! * no panic; an `Ok` is a valid rotation: `‖RᵀR − I‖_F ≤ 256ε` and `det R > 0` (tests/wahba.rs
 //!   asserts 1e-5 = 84ε (f32) / 170 LSB (I8F24) on its draws; 256ε covers every type).
-//!   **Finding** (reported): in fixed point an ill-conditioned profile breaks this — I8F24,
-//!   pairs `((20.8, 20.8, 20.8) ↔ (20.8, 20.8, 20.8), w 20.8)` and `((20.8, 20.8, 0.081) ↔
-//!   (0.48, −10.36, −0.48), w 4.9e-4)` (σ₂/σ₁ ≈ 2e-5) gave `‖RᵀR − I‖ = 2.9e-3`. Until that is
-//!   fixed, fixed point is held to `256ε·(1 + σ₁/σ₂)` (σ of the f64 profile of the stored
-//!   inputs); `ATTITUDE_FUZZ_STRICT=1` asserts the plain 256ε for every type;
+//!   This target found that an ill-conditioned profile broke it in fixed point (I8F24, pairs
+//!   `((20.8, 20.8, 20.8) ↔ (20.8, 20.8, 20.8), w 20.8)` and `((20.8, 20.8, 0.081) ↔
+//!   (0.48, −10.36, −0.48), w 4.9e-4)`, σ₂/σ₁ ≈ 2e-5: `‖RᵀR − I‖ = 1.4e-3`): the SVD's `u₂`
+//!   was orthogonalised before normalisation, at an absolute rounding relative to σ₂/σ₁. Fixed
+//!   (1.5e-7 on that input); every type is held to the plain 256ε;
 //! * noise-free problems `b = R r` built from arbitrary directions and a rotation: both solvers
 //!   return the truth within `k·ε·σ₁/σ₂` (σ the singular values of the attitude profile in
 //!   f64; k = 256: tests/wahba.rs's 1e-15·σ₁/σ₂ in f64 is 4.5ε, and this target found 78ε·σ₁/σ₂
@@ -38,41 +38,17 @@ fn v3<T: Real>(v: &[Num; 3]) -> Vector3<T> {
     )
 }
 
-fn check_rotation<T: Real>(r: &Matrix3<T>, what: &str, cond: f64) {
+fn check_rotation<T: Real>(r: &Matrix3<T>, what: &str) {
     assert!(r.iter().all(|x| x.is_valid()), "{what}: invalid element");
     let rf = mf(r);
     let o = orth(&rf);
-    let strict = std::env::var_os("ATTITUDE_FUZZ_STRICT").is_some();
-    let k = if strict || T::NAME.starts_with('f') {
-        1.0
-    } else {
-        1.0 + cond
-    };
-    let lim = 256.0 * T::EPSILON_F64 * k;
+    let lim = 256.0 * T::EPSILON_F64;
     assert!(
         o <= lim && det(&rf) > 0.0,
         "{} {what}: orth {o:e} > {lim:e}, det {}",
         T::NAME,
         det(&rf)
     );
-}
-
-/// σ₁/σ₂ of the attitude profile of the stored pairs, in f64 (∞ when not available).
-fn condition<T: Real>(pairs: &[WeightedPair<T>]) -> f64 {
-    let pf: Vec<WeightedPair<f64>> = pairs
-        .iter()
-        .map(|p| {
-            WeightedPair::new(
-                p.body.map(|x| x.to_f64()),
-                p.reference.map(|x| x.to_f64()),
-                p.weight.to_f64(),
-            )
-        })
-        .collect();
-    match attitude_profile(&pf).and_then(|b| svd3(&b)) {
-        Ok(d) if d.sigma.y > 0.0 => d.sigma.x / d.sigma.y,
-        _ => f64::INFINITY,
-    }
 }
 
 fn run<T: Real>(inp: &Input) {
@@ -82,13 +58,12 @@ fn run<T: Real>(inp: &Input) {
         .take(8)
         .map(|(b, r, w)| WeightedPair::new(v3(b), v3(r), T::from_f64(w.get())))
         .collect();
-    let cond = condition(&pairs);
     for (name, res) in [
         ("svd", solve_svd(&pairs)),
         ("q-method", solve_q_method_dcm(&pairs)),
     ] {
         if let Ok(r) = res {
-            check_rotation(&r, name, cond);
+            check_rotation(&r, name);
         }
     }
 

@@ -109,7 +109,15 @@ pub fn svd3<T: Real>(a: &Matrix3<T>) -> Result<Svd3<T>, Error> {
             v: Matrix3::identity(),
         });
     }
-    let mut w = a.map(|x| x / big);
+    // The largest element becomes 1, or ½ for a type that cannot hold 9: a column's squared
+    // norm |w|² (the Jacobi's α, β) reaches ‖A‖²_F ≤ 9 times the square of that element, and a
+    // saturated α in I4F28 (range ±8) left two columns unrotated (found by the wahba fuzz
+    // target: U 4.3e-6 off orthonormal).
+    let half = T::MAX_F64 < 16.0;
+    let w0 = a.map(|x| x / big);
+    let mut w = if half { w0.map(|x| x * T::HALF) } else { w0 };
+    // back to A's singular values (doubled first: 2σ/(2 big) ≤ 3 fits, 2 big may not)
+    let unscale = |x: T| if half { (x + x) * big } else { x * big };
     let mut v = Matrix3::identity();
     for _ in 0..MAX_SWEEPS {
         let mut rotated = false;
@@ -140,11 +148,17 @@ pub fn svd3<T: Real>(a: &Matrix3<T>) -> Result<Svd3<T>, Error> {
     let w2 = ws.column(1).into_owned();
     let w3 = ws.column(2).into_owned();
     let u1 = normalize(&w1).unwrap_or_else(|_| Vector3::x());
-    // Re-orthogonalise w2 against u1 (it is orthogonal up to rounding) before normalising, on
-    // its unit vector: the projection's rounding (an absolute LSB or so) would otherwise be
-    // relative to |w2|, which is σ₂/σ₁ and can be small (measured in I8F24: σ₂/σ₁ = 3e-4 left
-    // U 1.0e-5 off orthonormal, 170 LSB).
-    let u2 = normalize(&w2)
+    // Re-orthogonalise w2 against u1 (it is orthogonal up to rounding) before normalising. In
+    // fixed point on its unit vector: the projection's rounding is an absolute LSB or so, which
+    // relative to |w2| = σ₂/σ₁ can be large (measured in I8F24: σ₂/σ₁ = 3e-4 left U 1.0e-5 off
+    // orthonormal, 170 LSB). Floats round relative to the values, so w2 itself is as good (and
+    // keeps σ₂ of a rank-deficient profile at the rounding level the degeneracy tests expect).
+    let w2u = if T::INVALID_PROPAGATES {
+        Ok(w2)
+    } else {
+        normalize(&w2)
+    };
+    let u2 = w2u
         .and_then(|n2| normalize(&(n2 - u1 * u1.dot(&n2))))
         .unwrap_or_else(|_| orthogonal_unit(&u1));
     let mut u3 = u1.cross(&u2);
@@ -157,7 +171,7 @@ pub fn svd3<T: Real>(a: &Matrix3<T>) -> Result<Svd3<T>, Error> {
     let s2 = w2.dot(&u2).max(T::zero());
     Ok(Svd3 {
         u: Matrix3::from_columns(&[u1, u2, u3]),
-        sigma: Vector3::new(s1 * big, s2 * big, s3 * big),
+        sigma: Vector3::new(unscale(s1), unscale(s2), unscale(s3)),
         v: vs,
     })
 }
