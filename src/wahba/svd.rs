@@ -151,8 +151,9 @@ pub fn svd3<T: Real>(a: &Matrix3<T>) -> Result<Svd3<T>, Error> {
     // Re-orthogonalise w2 against u1 (it is orthogonal up to rounding) before normalising. In
     // fixed point on its unit vector: the projection's rounding is an absolute LSB or so, which
     // relative to |w2| = σ₂/σ₁ can be large (measured in I8F24: σ₂/σ₁ = 3e-4 left U 1.0e-5 off
-    // orthonormal, 170 LSB). Floats round relative to the values, so w2 itself is as good (and
-    // keeps σ₂ of a rank-deficient profile at the rounding level the degeneracy tests expect).
+    // orthonormal, 170 LSB). Floats round relative to the values, so w2 itself is as good;
+    // they keep it (applied to floats, the change moved f64 results that tests pin: the course
+    // misalignment replay by 1.3e-15, and a two-attitude degeneracy decision).
     let w2u = if T::INVALID_PROPAGATES {
         Ok(w2)
     } else {
