@@ -237,6 +237,9 @@ struct Coeffs<T> {
     /// `1/(τ_mag ω₁)` and `(ω₀/(τ_mag ω₁))²`: the heading's process noise (see [`Ahrs::correct`]).
     inv_tau_rate: T,
     head_q0: T,
+    /// `2/√q₀`: the cap of the heading's information time (its recursion keeps it below
+    /// `1/√q₀` plus a block; only a block longer than `1/√q₀` reaches the cap).
+    head_t_max: T,
     rest_th_gyr2: T,
     rest_th_acc2: T,
     inv_rest_tau: T,
@@ -385,11 +388,9 @@ impl<T: Real> Coeffs<T> {
             inv_tau_rate: conv(1.0 / (finite_pos(cfg.tau_mag)? * TURN_RATE))?,
             head_q0: {
                 let x = finite_pos(cfg.mag_min_rate)? / (cfg.tau_mag * TURN_RATE);
-                // the heading's information time stays below 1/x (with the last block's
-                // duration on top): the type must hold it
-                conv(2.0 / x)?;
                 conv(x * x)?
             },
+            head_t_max: conv(2.0 * cfg.tau_mag * TURN_RATE / finite_pos(cfg.mag_min_rate)?)?,
             rest_th_gyr2: conv({
                 let x = finite_pos(cfg.rest_th_gyr)?;
                 x * x
@@ -474,9 +475,8 @@ impl<T: Real> State<T> {
     /// because bounded by construction: `r_lp`/`r_lpv` (a stable low-pass of rotation-matrix
     /// elements in [−1, 1]), the magnetic reference and candidate (low-passes of a validated
     /// norm and of unit-vector components), the timers (clamped, the start-up ones included),
-    /// the heading's information time (its recursion keeps it below `1/√q₀` plus a block, which
-    /// `Coeffs::new` checks the type can hold) and the block sums (checked on the fast path of
-    /// [`Ahrs::step`], reset by a correction).
+    /// the heading's information time (clamped too, at `Coeffs::head_t_max`) and the block sums
+    /// (checked on the fast path of [`Ahrs::step`], reset by a correction).
     #[inline(always)]
     fn is_valid(&self) -> bool {
         let (g, a, h, b) = (&self.q, &self.q_acc, &self.head, &self.bias);
@@ -1028,11 +1028,9 @@ impl<T: Real> Ahrs<T> {
                 let q = c.head_q0 + dot3(&wr, &wr);
                 s.head_t = s.head_t / (one + s.head_t * dt * q);
             }
+            // then the block adds its (weighted) duration: the running mean's gain
             let k = if w > zero && hh > zero {
-                let tm = dt * w;
-                let k = tm / (s.head_t + tm);
-                s.head_t += tm;
-                k
+                running_mean_gain(&mut s.head_t, dt * w, c.head_t_max)
             } else {
                 zero
             };
