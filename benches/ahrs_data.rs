@@ -59,7 +59,7 @@ pub fn setup<T: Real>(nine: bool, count: usize) -> (Ahrs<T>, Vec<Sample<T>>, T) 
 #[inline(always)]
 pub fn step<T: Real>(f: &mut Ahrs<T>, nine: bool, s: &Sample<T>, dt: T) -> Result<Status, Error> {
     if nine {
-        f.update(s.0, s.1, s.2, dt)
+        f.update(s.0, s.1, Some(s.2), dt)
     } else {
         f.update_6d(s.0, s.1, dt)
     }

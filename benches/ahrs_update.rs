@@ -27,7 +27,7 @@ fn bench_type<T: Real>(c: &mut Criterion) {
                 // the wrap would feed the filter a jump of the true attitude every N samples, and
                 // the recovery (large-tilt corrections, a heading error beyond the small-error
                 // path) would then dominate the timing instead of the steady state.
-                if i % N == 0 {
+                if i.is_multiple_of(N) {
                     f = f0;
                 }
                 let s = &data[i % N];

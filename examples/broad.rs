@@ -96,7 +96,7 @@ fn run<T: Real>(rec: &Rec, nine_d: bool) -> (Vec<[f64; 4]>, f64, usize) {
     let t0 = Instant::now();
     for i in 0..n {
         let r = if nine_d {
-            f.update(gyr[i], acc[i], mag[i], dts[i])
+            f.update(gyr[i], acc[i], Some(mag[i]), dts[i])
         } else {
             f.update_6d(gyr[i], acc[i], dts[i])
         };

@@ -53,7 +53,6 @@ impl fmt::Display for Error {
     }
 }
 
-#[cfg(feature = "std")]
-extern crate std;
-#[cfg(feature = "std")]
-impl std::error::Error for Error {}
+/// `core::error::Error` (stable since Rust 1.81), so `?` converts an [`Error`] into a
+/// `Box<dyn std::error::Error>` in a user's `main` without any feature.
+impl core::error::Error for Error {}

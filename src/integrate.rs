@@ -152,7 +152,7 @@ impl<T: Real, I: Integrator> Propagator<T, I> {
             return Err(Error::NonFinite);
         }
         let mut next = self.integrator.step(&self.r, omega, dt);
-        if self.policy.every > 0 && (self.steps + 1) % self.policy.every as u64 == 0 {
+        if self.policy.every > 0 && (self.steps + 1).is_multiple_of(self.policy.every as u64) {
             next = self.policy.apply(&next);
         }
         if !is_valid_matrix(&next) {

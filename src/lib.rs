@@ -49,8 +49,11 @@
 pub mod ahrs;
 pub mod calibration;
 pub mod error;
+pub mod estimator;
 pub mod filter;
 pub mod integrate;
+#[cfg(feature = "mint")]
+pub mod interop;
 pub mod precision;
 pub mod report;
 pub mod scalar;
@@ -59,4 +62,5 @@ pub mod so3;
 pub mod wahba;
 
 pub use error::Error;
+pub use estimator::{BatchCounts, Estimator, Sample, Status};
 pub use scalar::Real;

@@ -9,7 +9,7 @@
 use attitude::ahrs::broad_metric::BroadAccumulator;
 use attitude::ahrs::{enu_from_ned, Ahrs, AhrsConfig};
 use attitude::scalar::I8F24;
-use attitude::Real;
+use attitude::{Estimator, Real};
 use std::io::{BufRead, BufReader};
 
 struct Rec {
@@ -54,8 +54,14 @@ fn load(name: &str) -> Rec {
 
 /// `[9D total, 9D heading, 9D inclination, 6D inclination]` in degrees.
 fn score<T: Real>(rec: &Rec) -> [f64; 4] {
-    let c = |v: &[f64]| [T::from_f64(v[0]), T::from_f64(v[1]), T::from_f64(v[2])];
-    let dt = T::from_f64(rec.dt);
+    score_counted::<T>(rec).0
+}
+
+/// [`score`] and the 9D run's count of accelerometer readings counted as absent; every sample
+/// must be accepted.
+fn score_counted<T: Real>(rec: &Rec) -> ([f64; 4], usize) {
+    let mut absent = 0;
+    let c = |v: &[f64]| [v[0], v[1], v[2]];
     let mut f9 = Ahrs::<T>::new(&AhrsConfig::default()).unwrap();
     let mut f6 = Ahrs::<T>::new(&AhrsConfig::default()).unwrap();
     let (mut a9, mut a6) = (BroadAccumulator::default(), BroadAccumulator::default());
@@ -64,16 +70,21 @@ fn score<T: Real>(rec: &Rec) -> [f64; 4] {
         [e.w.to_f64(), e.x.to_f64(), e.y.to_f64(), e.z.to_f64()]
     };
     for (i, s) in rec.imu.iter().enumerate() {
-        f9.update(c(&s[0..3]), c(&s[3..6]), c(&s[6..9]), dt)
-            .unwrap();
-        f6.update_6d(c(&s[0..3]), c(&s[3..6]), dt).unwrap();
+        // readings in their own units (m/s², µT): the estimator converts them into `T`
+        let s9 = f9.sample_from_f64(c(&s[0..3]), c(&s[3..6]), Some(c(&s[6..9])), rec.dt);
+        let s6 = f6.sample_from_f64(c(&s[0..3]), c(&s[3..6]), None, rec.dt);
+        absent += usize::from(f9.update_sample(&s9).unwrap().acc_rejected);
+        f6.update_sample(&s6).unwrap();
         if rec.movement[i] {
             a9.push(arr(f9.quaternion()), rec.q[i]);
             a6.push(arr(f6.quaternion()), rec.q[i]);
         }
     }
     let (r9, r6) = (a9.rmse_deg(), a6.rmse_deg());
-    [r9.total, r9.heading, r9.inclination, r6.inclination]
+    (
+        [r9.total, r9.heading, r9.inclination, r6.inclination],
+        absent,
+    )
 }
 
 fn check(name: &str, bound: [f64; 4]) {
@@ -131,4 +142,29 @@ fn trial_29_disturbed_stationary_magnet() {
         "29_disturbed_stationary_magnet_B",
         [2.3821, 2.1320, 1.0627, 1.0627],
     );
+}
+
+/// Taps of 16 g: trial 16 with 11 single-sample spikes of 157 m/s² (16 g, beyond I8F24's ±128
+/// if it were carried in m/s²) added to the accelerometer during the movement. Readings go in
+/// through `sample_from_f64`, which carries the accelerometer in g in fixed point: no sample is
+/// dropped or loses its accelerometer, and I8F24 stays within 0.05° of f32 on every metric.
+#[test]
+fn taps_of_16_g_keep_every_sample_in_fixed_point() {
+    let mut rec = load("16_undisturbed_fast_translation_B");
+    let moving: Vec<usize> = (0..rec.imu.len()).filter(|&i| rec.movement[i]).collect();
+    for k in 0..11 {
+        let i = moving[moving.len() * (2 * k + 1) / 22];
+        let axis = 3 + k % 3;
+        rec.imu[i][axis] += if k % 2 == 0 { 157.0 } else { -157.0 };
+    }
+    let (s32, absent32) = score_counted::<f32>(&rec);
+    let (sfx, absent_fx) = score_counted::<I8F24>(&rec);
+    println!("16 g taps: f32 {s32:.4?} I8F24 {sfx:.4?}");
+    assert_eq!((absent32, absent_fx), (0, 0));
+    for k in 0..4 {
+        assert!(
+            (sfx[k] - s32[k]).abs() <= 0.05,
+            "metric {k}: {sfx:?} vs {s32:?}"
+        );
+    }
 }

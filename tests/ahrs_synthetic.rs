@@ -133,7 +133,8 @@ fn run<T: Real>(f: &mut Ahrs<T>, s: &[Sample], dt: f64, nine: bool) -> Vec<(f64,
     s.iter()
         .map(|x| {
             if nine {
-                f.update(conv(x.gyr), conv(x.acc), conv(x.mag), dt).unwrap();
+                f.update(conv(x.gyr), conv(x.acc), Some(conv(x.mag)), dt)
+                    .unwrap();
             } else {
                 f.update_6d(conv(x.gyr), conv(x.acc), dt).unwrap();
             }
@@ -216,7 +217,7 @@ fn magnetometer_cannot_tilt() {
     let mut f6 = new::<f64>();
     let (mut worst6, mut worst_i) = (0.0f64, 0.0f64);
     for x in &s {
-        f9.update(x.gyr, x.acc, x.mag, dt).unwrap();
+        f9.update(x.gyr, x.acc, Some(x.mag), dt).unwrap();
         f6.update_6d(x.gyr, x.acc, dt).unwrap();
         let (a, b) = (q_of(&f9, true), q_of(&f6, true));
         worst6 = (0..4).fold(worst6, |w, k| w.max((a[k] - b[k]).abs()));
@@ -302,7 +303,7 @@ fn bias_at_rest<T: Real>() {
     let mut first_rest = None;
     for (i, x) in s.iter().enumerate() {
         let st = f
-            .update(conv(x.gyr), conv(x.acc), conv(x.mag), dtt)
+            .update(conv(x.gyr), conv(x.acc), Some(conv(x.mag)), dtt)
             .unwrap();
         if st.rest && first_rest.is_none() {
             first_rest = Some(i);
@@ -339,7 +340,7 @@ fn slow_rotation_is_not_rest() {
     );
     let mut f = new::<f64>();
     for x in &s {
-        assert!(!f.update(x.gyr, x.acc, x.mag, dt).unwrap().rest);
+        assert!(!f.update(x.gyr, x.acc, Some(x.mag), dt).unwrap().rest);
     }
     assert!(f.bias()[2].abs() < 1e-4);
 }
@@ -381,9 +382,10 @@ fn bias_tracked_in_motion() {
         b0.to_degrees()
     );
     // and switched off it learns nothing
-    let cfg = AhrsConfig {
-        tau_bias_motion: f64::INFINITY,
-        ..AhrsConfig::default()
+    let cfg = {
+        let mut c = AhrsConfig::default();
+        c.tau_bias_motion = f64::INFINITY;
+        c
     };
     let mut g = Ahrs::<f32>::new(&cfg).unwrap();
     run(&mut g, &s, dt, false);
@@ -430,7 +432,7 @@ fn magnetic_disturbance_rejected() {
         let mut worst: f64 = 0.0;
         for (i, x) in s.iter().enumerate() {
             let st = f
-                .update(conv(x.gyr), conv(x.acc), conv(x.mag), dtt)
+                .update(conv(x.gyr), conv(x.acc), Some(conv(x.mag)), dtt)
                 .unwrap();
             let t = i as f64 * dt;
             if (30.0..50.0).contains(&t) {
@@ -441,10 +443,11 @@ fn magnetic_disturbance_rejected() {
         let late = (AhrsConfig::default().correction_interval / dt).ceil() as usize;
         assert!(flagged >= 2000 - late, "flagged {flagged}");
         assert!(worst < 0.1, "heading error during disturbance {worst}");
-        let cfg = AhrsConfig {
-            mag_norm_th: 10.0,
-            mag_dip_th: 1.5,
-            ..AhrsConfig::default()
+        let cfg = {
+            let mut c = AhrsConfig::default();
+            c.mag_norm_th = 10.0;
+            c.mag_dip_th = 1.5;
+            c
         };
         let mut g = Ahrs::<f32>::new(&cfg).unwrap();
         let e = run(&mut g, &s, dt, true);
@@ -497,9 +500,10 @@ fn known_field_sets_heading_reference() {
     let f_ned = field(50.0, 62.0, 12.0);
     let q0 = euler(0.0, 0.0, 0.7);
     let s = simulate(q0, 500, dt, zero3, zero3, move |_| f_ned, [0.0; 3]);
-    let cfg = AhrsConfig {
-        mag_field: Some(f_ned),
-        ..AhrsConfig::default()
+    let cfg = {
+        let mut c = AhrsConfig::default();
+        c.mag_field = Some(f_ned);
+        c
     };
     let mut f = Ahrs::<f64>::new(&cfg).unwrap();
     assert!(f.mag_reference().is_some());
@@ -544,17 +548,18 @@ fn invalid_input<T: Real>(huge: T) {
     let m = conv::<T>([20.0, 1.0, 40.0]);
     let dt = T::from_f64(0.01);
     for _ in 0..50 {
-        f.update(g, a, m, dt).unwrap();
-        twin.update(g, a, m, dt).unwrap();
+        f.update(g, a, Some(m), dt).unwrap();
+        twin.update(g, a, Some(m), dt).unwrap();
     }
     let nan = T::from_f64(f64::NAN); // NaN for floats; 0 for fixed point (from_f64's fallback)
     let cases: Vec<(Result<_, Error>, Error)> = vec![
-        (f.update(g, a, m, T::zero()), Error::InvalidTimeStep),
-        (f.update(g, a, m, -dt), Error::InvalidTimeStep),
-        (f.update([huge, g[1], g[2]], a, m, dt), Error::NonFinite),
-        (f.update(g, [a[0], huge, a[2]], m, dt), Error::NonFinite),
-        (f.update(g, a, [m[0], m[1], huge], dt), Error::NonFinite),
-        (f.update(g, a, m, huge), Error::InvalidTimeStep),
+        (f.update(g, a, Some(m), T::zero()), Error::InvalidTimeStep),
+        (f.update(g, a, Some(m), -dt), Error::InvalidTimeStep),
+        (
+            f.update([huge, g[1], g[2]], a, Some(m), dt),
+            Error::NonFinite,
+        ),
+        (f.update(g, a, Some(m), huge), Error::InvalidTimeStep),
     ];
     for (i, (r, e)) in cases.into_iter().enumerate() {
         assert_eq!(r, Err(e), "{} case {i}", T::NAME);
@@ -562,11 +567,37 @@ fn invalid_input<T: Real>(huge: T) {
     if nan.is_valid() {
         // fixed point has no NaN
     } else {
-        assert_eq!(f.update([nan, g[1], g[2]], a, m, dt), Err(Error::NonFinite));
+        assert_eq!(
+            f.update([nan, g[1], g[2]], a, Some(m), dt),
+            Err(Error::NonFinite)
+        );
     }
-    f.update(g, a, m, dt).unwrap();
-    twin.update(g, a, m, dt).unwrap();
+    f.update(g, a, Some(m), dt).unwrap();
+    twin.update(g, a, Some(m), dt).unwrap();
     assert_eq!(format!("{f:?}"), format!("{twin:?}"));
+    // Per-sensor validity: an invalid accelerometer is an absent one (the same bits as a zero
+    // reading), an invalid magnetometer a 6D sample; the gyroscope is integrated either way.
+    let zero = [T::zero(); 3];
+    let r = f.update(g, [a[0], huge, a[2]], Some(m), dt).unwrap();
+    let r_twin = twin.update(g, zero, Some(m), dt).unwrap();
+    assert!(
+        r.acc_rejected && !r.mag_rejected && !r_twin.acc_rejected,
+        "{}",
+        T::NAME
+    );
+    let r = f.update(g, a, Some([m[0], m[1], huge]), dt).unwrap();
+    twin.update(g, a, None, dt).unwrap();
+    assert!(r.mag_rejected && !r.acc_rejected, "{}", T::NAME);
+    assert_eq!(f.status(), r, "{}: status() is the last update's", T::NAME);
+    let r = f.update(g, [huge; 3], Some([huge; 3]), dt).unwrap();
+    twin.update(g, zero, None, dt).unwrap();
+    assert!(r.acc_rejected && r.mag_rejected, "{}", T::NAME);
+    for _ in 0..10 {
+        let r = f.update(g, a, Some(m), dt).unwrap();
+        twin.update(g, a, Some(m), dt).unwrap();
+        assert!(!r.acc_rejected && !r.mag_rejected, "{}", T::NAME);
+    }
+    assert_eq!(format!("{f:?}"), format!("{twin:?}"), "{}", T::NAME);
 }
 #[test]
 fn invalid_input_rejected_state_untouched() {
@@ -577,18 +608,25 @@ fn invalid_input_rejected_state_untouched() {
 
 /// Floats validate the rotated readings of a sample by one test of their sum (`sum_valid`):
 /// finite readings whose sum is beyond the type's range (here on the first update, which
-/// corrects at once) are rejected as `Saturated`, state untouched, like readings that are
-/// infinite themselves (`NonFinite`, above).
+/// corrects at once) count as absent, like readings that are infinite themselves (above): the
+/// same bits as a zero accelerometer / no magnetometer.
 #[test]
-fn float_sums_beyond_range_are_saturated() {
-    let mut f = new::<f32>();
-    let before = format!("{f:?}");
+fn float_sums_beyond_range_are_absent() {
     let (g, a, m, dt) = ([0.01, 0.0, 0.0], [0.0, 0.0, -9.81], [20.0, 0.0, 40.0], 0.01);
     let big = [3e38_f32, 3e38, 0.0]; // each component finite, their sum is not
-    assert_eq!(f.update(g, big, m, dt), Err(Error::Saturated));
-    assert_eq!(f.update(g, a, big, dt), Err(Error::Saturated));
-    assert_eq!(before, format!("{f:?}"));
-    f.update(g, a, m, dt).unwrap();
+    let (mut f, mut twin) = (new::<f32>(), new::<f32>());
+    assert!(f.update(g, big, Some(m), dt).unwrap().acc_rejected);
+    twin.update(g, [0.0; 3], Some(m), dt).unwrap();
+    // (one more sample each: the per-sample flags differ, the rest of the state must not)
+    f.update(g, a, Some(m), dt).unwrap();
+    twin.update(g, a, Some(m), dt).unwrap();
+    assert_eq!(format!("{f:?}"), format!("{twin:?}"));
+    let (mut f, mut twin) = (new::<f32>(), new::<f32>());
+    assert!(f.update(g, a, Some(big), dt).unwrap().mag_rejected);
+    twin.update(g, a, None, dt).unwrap();
+    f.update(g, a, Some(m), dt).unwrap();
+    twin.update(g, a, Some(m), dt).unwrap();
+    assert_eq!(format!("{f:?}"), format!("{twin:?}"));
 }
 
 /// A zero accelerometer and magnetometer reading is a reading without a direction, not an error
@@ -608,7 +646,7 @@ fn zero_readings<T: Real>(tol: f64) {
     let m_n = field(44.0, 65.0, 0.0);
     let acc = [0.0, 0.0, -G];
     for _ in 0..1000 {
-        f.update(td([0.0; 3]), td(acc), td(m_n), t).unwrap();
+        f.update(td([0.0; 3]), td(acc), Some(td(m_n)), t).unwrap();
     }
     assert!(
         f.mag_reference().is_some(),
@@ -618,7 +656,7 @@ fn zero_readings<T: Real>(tol: f64) {
     let before = q_of(&f, false);
     let zero = [T::zero(); 3];
     for _ in 0..50 {
-        let st = f.update(td([0.0, 0.0, 2.0]), zero, zero, t).unwrap();
+        let st = f.update(td([0.0, 0.0, 2.0]), zero, Some(zero), t).unwrap();
         assert!(
             !st.mag_used,
             "{}: no heading correction from zeros",
@@ -639,7 +677,7 @@ fn zero_readings<T: Real>(tol: f64) {
     let mut flagged = false;
     for i in 0..20 {
         let m = if i % 2 == 0 { m_s } else { [0.0; 3] };
-        let st = f.update(td([0.0; 3]), td(a_s), td(m), t).unwrap();
+        let st = f.update(td([0.0; 3]), td(a_s), Some(td(m)), t).unwrap();
         flagged |= st.corrected && st.mag_disturbed;
     }
     assert!(flagged, "{}: half-zero field blocks flagged", T::NAME);
@@ -656,25 +694,30 @@ fn zero_readings_are_readings_without_direction() {
 #[test]
 fn invalid_config_rejected() {
     for cfg in [
-        AhrsConfig {
-            tau_acc: 0.0,
-            ..AhrsConfig::default()
+        {
+            let mut c = AhrsConfig::default();
+            c.tau_acc = 0.0;
+            c
         },
-        AhrsConfig {
-            gravity: -1.0,
-            ..AhrsConfig::default()
+        {
+            let mut c = AhrsConfig::default();
+            c.gravity = -1.0;
+            c
         },
-        AhrsConfig {
-            tau_mag: f64::NAN,
-            ..AhrsConfig::default()
+        {
+            let mut c = AhrsConfig::default();
+            c.tau_mag = f64::NAN;
+            c
         },
-        AhrsConfig {
-            mag_field: Some([0.0, 0.0, 40.0]),
-            ..AhrsConfig::default()
+        {
+            let mut c = AhrsConfig::default();
+            c.mag_field = Some([0.0, 0.0, 40.0]);
+            c
         },
-        AhrsConfig {
-            mag_min_rate: 0.0,
-            ..AhrsConfig::default()
+        {
+            let mut c = AhrsConfig::default();
+            c.mag_min_rate = 0.0;
+            c
         },
     ] {
         assert_eq!(Ahrs::<f32>::new(&cfg).err(), Some(Error::InvalidConfig));
@@ -682,13 +725,15 @@ fn invalid_config_rejected() {
     // 1/τ for a 1 ms time constant is 1000: not representable in I8F24; nor is the heading
     // filter's longest time constant τ_mag ω₁/ω₀ (twice) = 2 × 9 s × 360/4.5 = 1440 s
     for cfg in [
-        AhrsConfig {
-            tau_mag: 1e-3,
-            ..AhrsConfig::default()
+        {
+            let mut c = AhrsConfig::default();
+            c.tau_mag = 1e-3;
+            c
         },
-        AhrsConfig {
-            mag_min_rate: 4.5f64.to_radians(),
-            ..AhrsConfig::default()
+        {
+            let mut c = AhrsConfig::default();
+            c.mag_min_rate = 4.5f64.to_radians();
+            c
         },
     ] {
         assert_eq!(Ahrs::<I8F24>::new(&cfg).err(), Some(Error::InvalidConfig));
@@ -713,7 +758,7 @@ proptest! {
             for (g, a, m, dt, nine) in stream {
                 let before = format!("{f:?}");
                 let r = if *nine {
-                    f.update(conv(*g), conv(*a), conv(*m), T::from_f64(*dt))
+                    f.update(conv(*g), conv(*a), Some(conv(*m)), T::from_f64(*dt))
                 } else {
                     f.update_6d(conv(*g), conv(*a), T::from_f64(*dt))
                 };
@@ -761,7 +806,7 @@ fn new_field_replaces_reference_under_rotation() {
         let mut f = new::<f64>();
         let mut accepted_at = None;
         for (i, x) in s.iter().enumerate() {
-            let st = f.update(x.gyr, x.acc, x.mag, dt).unwrap();
+            let st = f.update(x.gyr, x.acc, Some(x.mag), dt).unwrap();
             let t = i as f64 * dt;
             if t > 10.5 && accepted_at.is_none() {
                 if st.mag_disturbed {
@@ -798,7 +843,9 @@ fn new_field_replaces_reference_under_rotation() {
 fn degenerate_inputs_keep_a_unit_quaternion() {
     use attitude::scalar::{I16F16, I32F32};
     fn check<T: Real>(cfg: &AhrsConfig, gyr: [f64; 3], acc: [f64; 3], dt: f64) {
-        let mut f = Ahrs::<T>::new(cfg).unwrap();
+        let mut cfg = *cfg;
+        cfg.max_dt = dt; // long steps on purpose
+        let mut f = Ahrs::<T>::new(&cfg).unwrap();
         let c = |v: [f64; 3]| v.map(T::from_f64);
         f.update_6d(c(gyr), c(acc), T::from_f64(dt))
             .expect("accepted");
@@ -808,9 +855,10 @@ fn degenerate_inputs_keep_a_unit_quaternion() {
             assert!((n2 - 1.0).abs() <= tol, "{}: |q|² = {n2}", T::NAME);
         }
     }
-    let g1 = AhrsConfig {
-        gravity: 1.0,
-        ..AhrsConfig::default()
+    let g1 = {
+        let mut c = AhrsConfig::default();
+        c.gravity = 1.0;
+        c
     };
     check::<I16F16>(
         &g1,
@@ -829,7 +877,9 @@ fn degenerate_inputs_keep_a_unit_quaternion() {
     // a step of 12.6 years at 8.5 rad/s in I32F32: each component of the rotation vector is in
     // range (≤ 1.7e9), its norm (2.4e9) is not: rejected as `Saturated`, state untouched (the
     // saturated norm used to give a non-unit step quaternion)
-    let mut f = Ahrs::<I32F32>::new(&g1).unwrap();
+    let mut long = g1;
+    long.max_dt = 4e8;
+    let mut f = Ahrs::<I32F32>::new(&long).unwrap();
     let c = |v: [f64; 3]| v.map(I32F32::from_f64);
     f.update_6d(
         c([0.1, 0.2, 0.3]),
@@ -871,9 +921,10 @@ fn corrections_per_interval_match_per_sample() {
         |_| field(50.0, 60.0, 0.0),
         [0.0; 3],
     );
-    let every = AhrsConfig {
-        correction_interval: 0.0,
-        ..AhrsConfig::default()
+    let every = {
+        let mut c = AhrsConfig::default();
+        c.correction_interval = 0.0;
+        c
     };
     for mixed in [false, true] {
         let mut f = new::<f32>();
@@ -884,13 +935,13 @@ fn corrections_per_interval_match_per_sample() {
         for (i, x) in s.iter().enumerate() {
             let nine = !mixed || i % 2 == 0;
             let st = if nine {
-                f.update(conv(x.gyr), conv(x.acc), conv(x.mag), dt as f32)
+                f.update(conv(x.gyr), conv(x.acc), Some(conv(x.mag)), dt as f32)
             } else {
                 f.update_6d(conv(x.gyr), conv(x.acc), dt as f32)
             };
             let st = st.unwrap();
             let sg = g
-                .update(conv(x.gyr), conv(x.acc), conv(x.mag), dt as f32)
+                .update(conv(x.gyr), conv(x.acc), Some(conv(x.mag)), dt as f32)
                 .unwrap();
             assert!(sg.corrected);
             if st.corrected {
@@ -947,18 +998,24 @@ fn fixed_point_large_readings() {
         |_| field(100.0, 60.0, 0.0),
         [0.0; 3],
     );
-    let cfg = AhrsConfig {
-        gravity: 1.0,
-        ..AhrsConfig::default()
+    let cfg = {
+        let mut c = AhrsConfig::default();
+        c.gravity = 1.0;
+        c
     };
     let mut f = Ahrs::<f64>::new(&cfg).unwrap();
     let mut g = Ahrs::<I8F24>::new(&cfg).unwrap();
     let (mut worst, mut worst_truth) = (0.0f64, 0.0f64);
     for (i, x) in s.iter().enumerate() {
         let acc = x.acc.map(|v| v / G);
-        f.update(x.gyr, acc, x.mag, dt).unwrap();
-        g.update(conv(x.gyr), conv(acc), conv(x.mag), I8F24::from_f64(dt))
-            .unwrap();
+        f.update(x.gyr, acc, Some(x.mag), dt).unwrap();
+        g.update(
+            conv(x.gyr),
+            conv(acc),
+            Some(conv(x.mag)),
+            I8F24::from_f64(dt),
+        )
+        .unwrap();
         if i >= 3000 {
             let e = broad_error(q_of(&f, false), q_of(&g, false));
             worst = worst.max(e.total);

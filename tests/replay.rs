@@ -120,7 +120,7 @@ fn rejected_samples_are_counted_and_keep_the_estimate() {
     }
     let bad_rows = [
         "nan,0,0,0,0,-9.8,20,1,40,7", // non-finite gyro
-        "0,0,0,0,inf,-9.8,20,1,40,7", // non-finite acc
+        "0,0,0,0,inf,-9.8,20,1,40,7", // non-finite acc: accepted, acc absent
         "0,0,0,0,0,0,20,1,40,7",      // zero acc: accepted
         "0,0,0,0.1,0.2,-9.8,0,0,0,7", // zero mag: accepted
     ];
@@ -141,24 +141,24 @@ fn rejected_samples_are_counted_and_keep_the_estimate() {
     let r = &summary.rejected;
     println!("{summary}");
     assert_eq!(summary.rows, 33);
-    assert_eq!(r.non_finite, 2);
+    assert_eq!(r.non_finite, 1);
+    assert_eq!(summary.acc_absent, 1);
     assert_eq!(r.zero_vector, 0);
     assert_eq!(r.bad_timestamp, 3, "repeated, backwards, NaN");
     assert_eq!(r.long_gap, 1);
-    assert_eq!(r.total(), 6);
-    assert_eq!(summary.accepted, 33 - 6);
+    assert_eq!(r.total(), 5);
+    assert_eq!(summary.accepted, 33 - 5);
     let q = parse_output(&out);
     assert_eq!(q.len(), 33);
-    // rows 20, 21 and 24..=27 (0-based) are rejected: each repeats the previous row's
-    // quaternion
-    for i in [20, 21, 24, 25, 26, 27] {
+    // rows 20 and 24..=27 (0-based) are rejected: each repeats the previous row's quaternion
+    for i in [20, 24, 25, 26, 27] {
         assert_eq!(q[i][1..], q[i - 1][1..], "row {i}");
     }
     assert_eq!(
         r.first[0].0, 22,
         "line numbers are 1-based and count the header"
     );
-    assert!(summary.to_string().contains("6 samples rejected"));
+    assert!(summary.to_string().contains("5 samples rejected"));
 }
 
 /// A malformed file is an error naming the line; nothing panics.

@@ -26,8 +26,7 @@ use attitude::filter::{ComplementaryFilter, Config};
 use attitude::integrate::Exponential;
 use attitude::report::{write_decimal, DECIMALS};
 use attitude::scalar::{I16F16, I16F48, I8F24};
-use attitude::so3::Vector3;
-use attitude::{Error, Real};
+use attitude::{Error, Estimator, Real};
 use std::fmt;
 use std::io::{self, BufRead, Write};
 
@@ -340,6 +339,11 @@ pub struct Summary {
     pub accepted: usize,
     /// Rejected samples by reason.
     pub rejected: Rejections,
+    /// Accepted samples whose accelerometer reading was invalid or out of the type's range and
+    /// counted as absent.
+    pub acc_absent: usize,
+    /// Accepted samples whose magnetometer reading counted as absent.
+    pub mag_absent: usize,
     /// The file has magnetometer columns but they were not used (or it has none).
     pub used_mag: bool,
 }
@@ -378,6 +382,13 @@ impl fmt::Display for Summary {
             r.total(),
             if self.used_mag { 9 } else { 6 }
         )?;
+        if self.acc_absent + self.mag_absent > 0 {
+            write!(
+                f,
+                "; readings counted as absent (gyroscope integrated): {} accelerometer, {} magnetometer",
+                self.acc_absent, self.mag_absent
+            )?;
+        }
         if r.total() > 0 {
             write!(
                 f,
@@ -450,15 +461,6 @@ pub fn open_reader<'a, R: io::Read + 'a>(raw: R) -> io::Result<Box<dyn BufRead +
     }
 }
 
-/// Converts to the scalar type; `None` for NaN, infinities and out-of-range values.
-fn to_t<T: Real>(v: [f64; 3]) -> Option<Vector3<T>> {
-    Some(Vector3::new(
-        T::try_from_f64(v[0])?,
-        T::try_from_f64(v[1])?,
-        T::try_from_f64(v[2])?,
-    ))
-}
-
 /// The configuration a preset and options give.
 pub fn config_for<T: Real>(opts: &Options) -> Config<T> {
     let mut c = match opts.preset {
@@ -494,51 +496,9 @@ fn qmul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
     ]
 }
 
-/// The estimator a preset selects.
-enum Estimator<T: Real> {
-    Ahrs(Ahrs<T>),
-    Cf(ComplementaryFilter<T, Exponential>),
-}
-
-impl<T: Real> Estimator<T> {
-    fn update(
-        &mut self,
-        g: Vector3<T>,
-        a: Vector3<T>,
-        m: Option<Vector3<T>>,
-        dt: T,
-        max_dt: f64,
-    ) -> Result<(), Error> {
-        match self {
-            Estimator::Cf(f) => f.update(g, a, m, dt).map(|_| ()),
-            Estimator::Ahrs(f) => {
-                // the complementary filter rejects gaps itself; Ahrs has no such limit
-                if dt.to_f64() > max_dt {
-                    return Err(Error::InvalidTimeStep);
-                }
-                let v = |x: Vector3<T>| [x[0], x[1], x[2]];
-                match m {
-                    Some(m) => f.update(v(g), v(a), v(m), dt),
-                    None => f.update_6d(v(g), v(a), dt),
-                }
-                .map(|_| ())
-            }
-        }
-    }
-    fn quaternion(&self) -> [f64; 4] {
-        match self {
-            Estimator::Cf(f) => f.quaternion().to_array().map(|c| c.to_f64()),
-            Estimator::Ahrs(f) => f.quaternion().to_array().map(|c| c.to_f64()),
-        }
-    }
-    fn euler_deg(&self) -> [f64; 3] {
-        match self {
-            Estimator::Cf(f) => f.euler().to_degrees_f64(),
-            Estimator::Ahrs(f) => attitude::so3::Euler::from_dcm(&f.dcm())
-                .map(|e| e.to_degrees_f64())
-                .unwrap_or([f64::NAN; 3]),
-        }
-    }
+/// The estimator's quaternion as `f64`.
+fn quaternion_f64<T: Real>(e: &dyn Estimator<T>) -> [f64; 4] {
+    e.quaternion().to_array().map(|c| c.to_f64())
 }
 
 /// `q_ES = q_EN ⊗ q_NS`, `w ≥ 0`.
@@ -565,14 +525,18 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
     let cols = parse_header(&header)?;
     let config = config_for::<T>(opts);
     let bad = |e: Error| ReplayError::plain(format!("invalid filter configuration: {e}"));
-    let new_estimator = || -> Result<Estimator<T>, ReplayError> {
+    let max_dt = config.max_dt.to_f64();
+    let new_estimator = || -> Result<Box<dyn Estimator<T>>, ReplayError> {
         Ok(match opts.preset {
-            Preset::Ahrs => Estimator::Ahrs(Ahrs::new(&AhrsConfig::default()).map_err(bad)?),
-            _ => Estimator::Cf(ComplementaryFilter::<T, Exponential>::new(config).map_err(bad)?),
+            Preset::Ahrs => {
+                let mut c = AhrsConfig::default();
+                c.max_dt = max_dt;
+                Box::new(Ahrs::new(&c).map_err(bad)?)
+            }
+            _ => Box::new(ComplementaryFilter::<T, Exponential>::new(config).map_err(bad)?),
         })
     };
     let mut filter = new_estimator()?;
-    let max_dt = config.max_dt.to_f64();
     let use_mag = cols.mag.is_some() && !opts.no_mag;
     // the 6D twin for the BROAD metrics, and the accumulators
     let mut twin = match (cols.truth, use_mag) {
@@ -610,30 +574,27 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
             (None, None) => None,
         };
         if opts.euler {
-            let e = filter.euler_deg();
+            let e = filter.euler().to_degrees_f64();
             write_row(&mut out, s.t, &e)?;
         }
         if let Some(dt) = dt {
             let result = if dt.is_nan() || dt <= 0.0 {
                 Err(Error::InvalidTimeStep)
             } else {
-                match (
-                    to_t::<T>(s.gyro),
-                    to_t::<T>(s.acc),
-                    if use_mag { s.mag.map(to_t::<T>) } else { None },
-                    T::try_from_f64(dt),
-                ) {
-                    (Some(g), Some(a), m, Some(dt_t)) if !matches!(m, Some(None)) => {
-                        if let Some(tw) = twin.as_mut() {
-                            let _ = tw.update(g, a, None, dt_t, max_dt);
-                        }
-                        filter.update(g, a, m.flatten(), dt_t, max_dt)
-                    }
-                    _ => Err(Error::NonFinite),
+                // the estimator converts the readings from their units into the scalar type;
+                // a reading out of its range counts as absent for that sample
+                let mag = if use_mag { s.mag } else { None };
+                if let Some(tw) = twin.as_mut() {
+                    let _ = tw.update_sample(&tw.sample_from_f64(s.gyro, s.acc, None, dt));
                 }
+                filter.update_sample(&filter.sample_from_f64(s.gyro, s.acc, mag, dt))
             };
             match result {
-                Ok(()) => summary.accepted += 1,
+                Ok(status) => {
+                    summary.accepted += 1;
+                    summary.acc_absent += usize::from(status.acc_rejected);
+                    summary.mag_absent += usize::from(status.mag_rejected);
+                }
                 Err(e) => {
                     let r = &mut summary.rejected;
                     match e {
@@ -652,14 +613,14 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
             }
         }
         if let Some((q_ref, true)) = s.truth {
-            let q = enu(filter.quaternion());
+            let q = enu(quaternion_f64(filter.as_ref()));
             acc_run.push(q, q_ref);
-            let q6 = twin.as_ref().map_or(q, |t| enu(t.quaternion()));
+            let q6 = twin.as_ref().map_or(q, |t| enu(quaternion_f64(t.as_ref())));
             acc_6d.push(q6, q_ref);
             evaluated += 1;
         }
         if !opts.euler {
-            let q = filter.quaternion();
+            let q = quaternion_f64(filter.as_ref());
             let q = match opts.frame {
                 Frame::Ned => q,
                 Frame::Enu => enu(q),

@@ -9,7 +9,9 @@
 //!   valid and within the configured clip, `mag_used` only once a 9D update was accepted (a
 //!   correction uses the block's magnetometer readings whichever update closes the block);
 //! * every rejected update returns a typed error and leaves the whole state bit for bit
-//!   unchanged (its `Debug` form, which prints every field, is compared).
+//!   unchanged (its `Debug` form, which prints every field, is compared);
+//! * per-sensor validity: a sample with a valid gyroscope and a valid `0 < Δt ≤ max_dt` is only
+//!   rejected as `Saturated` (an invalid accelerometer or magnetometer counts as absent).
 #![no_main]
 
 use arbitrary::Arbitrary;
@@ -78,13 +80,19 @@ fn run<T: Real>(inp: &Input) {
         let (gyr, acc) = (v3::<T>(&s.gyr, 1.0), v3::<T>(&s.acc, g));
         let dt = T::from_f64(s.dt.get());
         let r = match &s.mag {
-            Some(m) => f.update(gyr, acc, v3(m, mag_k), dt),
+            Some(m) => f.update(gyr, acc, Some(v3(m, mag_k)), dt),
             None => f.update_6d(gyr, acc, dt),
         };
         match r {
-            Err(_) => assert_eq!(before, format!("{f:?}"), "state changed on error"),
+            Err(e) => {
+                assert_eq!(before, format!("{f:?}"), "state changed on error");
+                let dt_ok = dt.is_valid() && dt > T::zero() && dt.to_f64() <= cfg.max_dt;
+                if dt_ok && gyr.iter().all(|x| x.is_valid()) {
+                    assert_eq!(e, Error::Saturated, "a valid gyroscope sample rejected");
+                }
+            }
             Ok(st) => {
-                mag_seen |= s.mag.is_some();
+                mag_seen |= s.mag.is_some() && !st.mag_rejected;
                 for q in [f.quaternion(), f.quaternion_6d()] {
                     let c = q.to_array();
                     assert!(c.iter().all(|x| x.is_valid()), "invalid quaternion {q:?}");

@@ -20,7 +20,7 @@
 //! 1. `q_gyr` (S → a quasi-inertial frame I) integrates the bias-corrected gyroscope exactly
 //!    (`q ← q ⊗ exp(ω Δt / 2)`, series for small angles).
 //! 2. The specific force is rotated into I and low-passed there by a critically damped
-//!    second-order filter (time constant [`AhrsConfig::tau_acc`]). In an inertial frame the
+//!    second-order Butterworth low-pass (time constant [`AhrsConfig::tau_acc`]). In an inertial frame the
 //!    linear acceleration integrates to a bounded velocity change, so its low-pass tends to
 //!    zero, while gravity stays constant: the filtered vector is gravity even during strong
 //!    translational motion. `q_acc` (a rotation about horizontal axes only) is updated so that
@@ -84,9 +84,11 @@
 //!   changes their result little (see the tests) and divides their cost by the samples per
 //!   interval.
 //!
-//! Every update takes its own `Δt`. Invalid input (non-finite or saturated values, zero
-//! vectors, `Δt ≤ 0`) gives a typed [`Error`] and leaves the state untouched; a computation
-//! that would leave an invalid value in the state is rolled back ([`Error::Saturated`]).
+//! Every update takes its own `Δt`. An invalid gyroscope or `Δt` (non-finite or saturated,
+//! `Δt ≤ 0`, a gap beyond [`AhrsConfig::max_dt`]) gives a typed [`Error`] and leaves the state
+//! untouched; an invalid accelerometer or magnetometer reading counts as absent for its sample
+//! (see [`Ahrs::update`]); a computation that would leave an invalid value in the state is
+//! rolled back ([`Error::Saturated`]).
 //!
 //! # Example
 //! ```
@@ -95,7 +97,7 @@
 //! let mut f = Ahrs::<f32>::new(&AhrsConfig::default()).unwrap();
 //! let (c, s) = (60f32.to_radians().cos(), 60f32.to_radians().sin());
 //! for _ in 0..200 {
-//!     f.update([0.0; 3], [0.0, 0.0, -9.81], [40.0 * c, 0.0, 40.0 * s], 0.01).unwrap();
+//!     f.update([0.0; 3], [0.0, 0.0, -9.81], Some([40.0 * c, 0.0, 40.0 * s]), 0.01).unwrap();
 //! }
 //! let q = f.quaternion();
 //! assert!((q.w - 1.0).abs() < 1e-5);
@@ -104,7 +106,9 @@
 pub mod broad_metric;
 mod quat;
 
-use crate::so3::{sinc_cos_series, Matrix3, Quaternion};
+use crate::estimator::Estimator;
+pub use crate::estimator::Status;
+use crate::so3::{sinc_cos_series, Euler, Matrix3, Quaternion};
 use crate::{Error, Real};
 use quat::{
     conj, conj_head, head_cos_sin, head_mul, newton_factor, norm2_4, qmul, qrot, renorm_newton,
@@ -115,6 +119,9 @@ use quat::{
 ///
 /// Times in seconds, rates in rad/s, the accelerometer in the unit of [`AhrsConfig::gravity`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+#[non_exhaustive]
 pub struct AhrsConfig {
     /// Magnitude of the accelerometer reading at rest, in its unit (9.81 for m/s², 1 for g).
     pub gravity: f64,
@@ -132,8 +139,8 @@ pub struct AhrsConfig {
     pub mag_min_rate: f64,
     /// Rest detection: gyro deviation threshold (default 2 °/s).
     pub rest_th_gyr: f64,
-    /// Rest detection: accelerometer deviation threshold, in the unit of `gravity`
-    /// (default 0.5 m/s² expressed as 0.5/9.81 of `gravity`, i.e. 0.051 g).
+    /// Rest detection: accelerometer deviation threshold as a fraction of `gravity`
+    /// (default 0.5/9.81 = 0.051, i.e. 0.5 m/s²).
     pub rest_th_acc: f64,
     /// Rest detection low-pass time constant (default 0.5 s).
     pub rest_filter_tau: f64,
@@ -177,6 +184,14 @@ pub struct AhrsConfig {
     /// ≥ 0.5 s, ≥ 12 blocks). `0` corrects on every sample; at most 0.5 s. In fixed point
     /// `1/interval` must be representable.
     pub correction_interval: f64,
+    /// Largest accepted time step (s, default 1): a longer gap is rejected
+    /// ([`Error::InvalidTimeStep`]), not integrated.
+    pub max_dt: f64,
+    /// The sensor's mounting, `v_b = M v_s` (row-major rotation matrix, sensor → body), applied
+    /// to every reading before the estimator sees it, so the outputs are the body's. `None`
+    /// (default): the body frame is the sensor frame. A sensor mounted z-up on an FRD body
+    /// (x forward, z up) has `M = diag(1, −1, −1)`. Must be a rotation within 1e-6.
+    pub mounting: Option<[[f64; 3]; 3]>,
 }
 
 impl Default for AhrsConfig {
@@ -205,26 +220,10 @@ impl Default for AhrsConfig {
             mag_rejection_factor: 2.0,
             mag_field: None,
             correction_interval: 0.04,
+            max_dt: 1.0,
+            mounting: None,
         }
     }
-}
-
-/// What the last update did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Status {
-    /// This update ran the corrections (it completed a block of
-    /// [`AhrsConfig::correction_interval`], or was the first). Otherwise it only integrated the
-    /// gyroscope, and the other flags are those of the last correction.
-    pub corrected: bool,
-    /// Rest detected (the bias is being estimated from the low-passed gyroscope).
-    pub rest: bool,
-    /// The magnetometer was judged disturbed (norm or dip off the reference).
-    pub mag_disturbed: bool,
-    /// The magnetometer corrected the heading in the last correction (from the readings of its
-    /// block; false when the block had only 6D updates).
-    pub mag_used: bool,
-    /// A magnetic reference (norm, dip) is established.
-    pub mag_reference: bool,
 }
 
 /// Per-update coefficients derived from [`AhrsConfig`], in `T`.
@@ -262,6 +261,13 @@ struct Coeffs<T> {
     inv_mag_reject_factor: T,
     target: [T; 2],
     known_ref: Option<[T; 3]>,
+    /// [`AhrsConfig::max_dt`].
+    max_dt: T,
+    /// [`AhrsConfig::mounting`].
+    mounting: Option<[[T; 3]; 3]>,
+    /// What [`Estimator::sample_from_f64`] multiplies the accelerometer by: `1` for floats,
+    /// `1/gravity` in fixed point (which carries the accelerometer in g).
+    acc_input_scale: f64,
 }
 
 /// `ω₁`, one turn per second (rad/s): [`AhrsConfig::tau_mag`] is the heading time constant at
@@ -360,9 +366,30 @@ fn finite_pos(x: f64) -> Result<f64, Error> {
     }
 }
 
+/// The mounting matrix in `T`, checked to be a rotation (orthonormal within 1e-6, det > 0).
+fn mounting<T: Real>(m: &[[f64; 3]; 3]) -> Result<[[T; 3]; 3], Error> {
+    let mut worst: f64 = 0.0;
+    for i in 0..3 {
+        for j in 0..3 {
+            let d: f64 = (0..3).map(|k| m[i][k] * m[j][k]).sum();
+            let e = if i == j { d - 1.0 } else { d };
+            worst = worst.max(if e.is_nan() { f64::INFINITY } else { e.abs() });
+        }
+    }
+    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    if !(worst <= 1e-6) || !(det > 0.0) {
+        return Err(Error::InvalidConfig);
+    }
+    Ok(m.map(|r| r.map(T::from_f64)))
+}
+
 impl<T: Real> Coeffs<T> {
     fn new(cfg: &AhrsConfig) -> Result<Self, Error> {
-        let g = finite_pos(cfg.gravity)?;
+        // fixed point carries the accelerometer in g (see `acc_input_scale`)
+        let g_user = finite_pos(cfg.gravity)?;
+        let g = if T::INVALID_PROPAGATES { g_user } else { 1.0 };
         let conv = |x: f64| T::try_from_f64(x).ok_or(Error::InvalidConfig);
         let (target, known_ref) = match cfg.mag_field {
             None => ([T::one(), T::zero()], None),
@@ -432,6 +459,9 @@ impl<T: Real> Coeffs<T> {
             inv_mag_reject_factor: conv(1.0 / factor)?,
             target,
             known_ref,
+            max_dt: conv(finite_pos(cfg.max_dt)?)?,
+            mounting: cfg.mounting.as_ref().map(mounting).transpose()?,
+            acc_input_scale: g / g_user,
         })
     }
 }
@@ -629,13 +659,19 @@ impl<T: Real> Ahrs<T> {
         self.s = State::new(&self.c);
     }
 
-    /// One 9D update: gyroscope `gyr` (rad/s), accelerometer `acc` (unit of
-    /// [`AhrsConfig::gravity`]) and magnetometer `mag` (any unit), all in the sensor frame,
-    /// over the step `dt` (s) since the previous sample.
+    /// One update: gyroscope `gyr` (rad/s), accelerometer `acc` and optional magnetometer `mag`
+    /// (any unit), all in the sensor frame, over the step `dt` (s) since the previous sample.
+    /// The accelerometer is in the unit of [`AhrsConfig::gravity`] for floats and in g in
+    /// fixed point: [`Estimator::sample_from_f64`] converts readings in the user's unit.
     ///
-    /// Errors (state untouched): [`Error::InvalidTimeStep`], [`Error::NonFinite`] for a NaN,
-    /// infinite or saturated input, [`Error::Saturated`] if the update would leave an invalid
-    /// value in the state.
+    /// Errors (state untouched): [`Error::InvalidTimeStep`] for `dt ≤ 0`, an invalid `dt` or
+    /// `dt >` [`AhrsConfig::max_dt`]; [`Error::NonFinite`] for an invalid gyroscope reading;
+    /// [`Error::Saturated`] if the update would leave an invalid value in the state.
+    ///
+    /// An invalid accelerometer or magnetometer reading (NaN, infinite, saturated, or so large
+    /// that its rotation overflows) counts as absent: the gyroscope is integrated, and
+    /// [`Status::acc_rejected`] / [`Status::mag_rejected`] report it. An absent accelerometer
+    /// enters the block like a zero reading.
     ///
     /// A zero accelerometer or magnetometer reading (a free fall, a sensor not ready) is not an
     /// error but a reading without a direction: the gyroscope is integrated as always, and the
@@ -644,21 +680,97 @@ impl<T: Real> Ahrs<T> {
     /// block whose field sums to zero gets no heading correction, and zero readings among
     /// others shrink the mean's norm, which the disturbance test rejects like any field of the
     /// wrong norm.
-    pub fn update(&mut self, gyr: V<T>, acc: V<T>, mag: V<T>, dt: T) -> Result<Status, Error> {
-        self.step(&gyr, &acc, Some(&mag), dt)
+    #[inline]
+    pub fn update(
+        &mut self,
+        gyr: V<T>,
+        acc: V<T>,
+        mag: Option<V<T>>,
+        dt: T,
+    ) -> Result<Status, Error> {
+        if dt > self.c.max_dt {
+            return Err(Error::InvalidTimeStep);
+        }
+        match &self.c.mounting {
+            None => self.step::<true>(&gyr, &acc, mag.as_ref(), dt),
+            Some(m) => {
+                let (g, a) = (mat_vec(m, &gyr), mat_vec(m, &acc));
+                let mg = mag.map(|v| mat_vec(m, &v));
+                self.step::<true>(&g, &a, mg.as_ref(), dt)
+            }
+        }
     }
 
-    /// One 6D update (no magnetometer): the heading is held by the gyroscope alone. Errors as
-    /// [`Ahrs::update`].
+    /// A 6D update (no magnetometer): `update(gyr, acc, None, dt)`.
+    #[inline]
     pub fn update_6d(&mut self, gyr: V<T>, acc: V<T>, dt: T) -> Result<Status, Error> {
-        self.step(&gyr, &acc, None, dt)
+        self.update(gyr, acc, None, dt)
+    }
+
+    /// The sample without its invalid sensors (cold path of [`Ahrs::step`], whose fast checks
+    /// failed): an invalid `dt` or gyroscope rejects it; otherwise the accelerometer or
+    /// magnetometer reading that is invalid counts as absent, and if the sample still fails
+    /// (valid readings whose rotation overflows the type), both do.
+    #[cold]
+    #[inline(never)]
+    fn step_without_invalid(
+        &mut self,
+        gyr: &V<T>,
+        acc: &V<T>,
+        mag: Option<&V<T>>,
+        dt: T,
+    ) -> Result<Status, Error> {
+        if !dt.is_valid() || !(dt > T::zero()) {
+            return Err(Error::InvalidTimeStep);
+        }
+        if !valid(gyr) {
+            return Err(Error::NonFinite);
+        }
+        let zero = [T::zero(); 3];
+        // keep each reading that is valid on its own; if the sample still fails, drop the
+        // accelerometer, then the magnetometer, then both (the first that passes is taken)
+        let acc_valid = valid(acc);
+        let mag_valid = mag.is_some_and(|m| valid(m));
+        let tries = [
+            (acc_valid, mag_valid),
+            (false, mag_valid),
+            (acc_valid, false),
+            (false, false),
+        ];
+        let mut result = Err(Error::Saturated);
+        for (i, &(keep_acc, keep_mag)) in tries.iter().enumerate() {
+            if i > 0 && (tries[..i].contains(&(keep_acc, keep_mag)) || result.is_ok()) {
+                continue;
+            }
+            let a = if keep_acc { acc } else { &zero };
+            let m = if keep_mag { mag } else { None };
+            result = self
+                .step::<false>(gyr, a, m, dt)
+                .map(|st| (st, !keep_acc, !keep_mag));
+            if !matches!(result, Err(Error::Saturated)) {
+                break;
+            }
+        }
+        let (mut st, acc_rejected, mag_rejected) = result?;
+        st.acc_rejected = acc_rejected;
+        st.mag_rejected = mag.is_some() && mag_rejected;
+        self.s.status = st;
+        Ok(st)
     }
 
     /// Every sample: validation, the strapdown integration of the gyroscope, the rest test of
     /// the sample and its share of the block sums. The sample that completes a block of
     /// [`AhrsConfig::correction_interval`] (and the first one) also runs [`Ahrs::correct`].
+    /// `FALLBACK`: a sample that fails a check goes to [`Ahrs::step_without_invalid`] (which
+    /// calls this without it).
     #[inline(always)]
-    fn step(&mut self, gyr: &V<T>, acc: &V<T>, mag: Option<&V<T>>, dt: T) -> Result<Status, Error> {
+    fn step<const FALLBACK: bool>(
+        &mut self,
+        gyr: &V<T>,
+        acc: &V<T>,
+        mag: Option<&V<T>>,
+        dt: T,
+    ) -> Result<Status, Error> {
         if !(dt > T::zero()) {
             return Err(Error::InvalidTimeStep);
         }
@@ -674,7 +786,11 @@ impl<T: Real> Ahrs<T> {
                 None => T::all_valid(&[dt, g[0], g[1], g[2], a[0], a[1], a[2]]),
             };
             if !ok {
-                return Err(input_error(gyr, acc, mag, dt));
+                return if FALLBACK {
+                    self.step_without_invalid(gyr, acc, mag, dt)
+                } else {
+                    Err(input_error(gyr, acc, mag, dt))
+                };
             }
         }
         // No zero test: a zero reading is a reading without a direction (see `update`); the
@@ -744,7 +860,11 @@ impl<T: Real> Ahrs<T> {
             // (the block is shorter than the interval, ≤ 0.5 s).
             let ok = sum_valid(&[si[0], si[1], si[2], sm[0], sm[1], sm[2]]);
             if !ok {
-                return Err(input_error(gyr, acc, mag, dt));
+                return if FALLBACK {
+                    self.step_without_invalid(gyr, acc, mag, dt)
+                } else {
+                    Err(input_error(gyr, acc, mag, dt))
+                };
             }
             let s = &mut self.s;
             s.q = q;
@@ -755,6 +875,8 @@ impl<T: Real> Ahrs<T> {
             s.blk_tm = tm;
             s.blk_still = still;
             s.status.corrected = false;
+            s.status.acc_rejected = false;
+            s.status.mag_rejected = false;
             return Ok(s.status);
         }
         let a_n = qrot(&q, &scale3(acc, rot_scale()));
@@ -762,7 +884,11 @@ impl<T: Real> Ahrs<T> {
         let mi = m_n.unwrap_or([one; 3]);
         let ok = sum_valid(&[a_n[0], a_n[1], a_n[2], mi[0], mi[1], mi[2]]);
         if !ok {
-            return Err(input_error(gyr, acc, mag, dt));
+            return if FALLBACK {
+                self.step_without_invalid(gyr, acc, mag, dt)
+            } else {
+                Err(input_error(gyr, acc, mag, dt))
+            };
         }
         self.correct(&Sample {
             gyr: *gyr,
@@ -1072,6 +1198,8 @@ impl<T: Real> Ahrs<T> {
             mag_disturbed,
             mag_used,
             mag_reference: s.mag_ref_valid,
+            acc_rejected: false,
+            mag_rejected: false,
         };
         if !s.is_valid() {
             self.s = backup;
@@ -1094,6 +1222,12 @@ impl<T: Real> Ahrs<T> {
     /// The DCM `R = C_{s←n}` (`v_s = R v_n`) of [`Ahrs::quaternion`].
     pub fn dcm(&self) -> Matrix3<T> {
         self.quaternion().to_dcm()
+    }
+
+    /// The 3-2-1 Euler angles (rad) of [`Ahrs::dcm`]: those of the body when the sensor is
+    /// mounted as FRD or [`AhrsConfig::mounting`] says how it is mounted.
+    pub fn euler(&self) -> Euler<T> {
+        Estimator::euler(self)
     }
 
     /// Gyroscope bias estimate (rad/s), sensor frame (subtracted from the reading).
@@ -1130,6 +1264,37 @@ impl<T: Real> Ahrs<T> {
         self.s.bias = bias;
         Ok(())
     }
+}
+
+impl<T: Real> Estimator<T> for Ahrs<T> {
+    #[inline]
+    fn update(
+        &mut self,
+        gyr: [T; 3],
+        acc: [T; 3],
+        mag: Option<[T; 3]>,
+        dt: T,
+    ) -> Result<Status, Error> {
+        Ahrs::update(self, gyr, acc, mag, dt)
+    }
+    fn quaternion(&self) -> Quaternion<T> {
+        Ahrs::quaternion(self)
+    }
+    fn bias(&self) -> [T; 3] {
+        self.s.bias
+    }
+    fn reset(&mut self) {
+        Ahrs::reset(self)
+    }
+    fn acc_input_scale(&self) -> f64 {
+        self.c.acc_input_scale
+    }
+}
+
+/// `M v` for a row-major 3 × 3 matrix.
+#[inline(always)]
+fn mat_vec<T: Real>(m: &[[T; 3]; 3], v: &V<T>) -> V<T> {
+    [dot3(&m[0], v), dot3(&m[1], v), dot3(&m[2], v)]
 }
 
 /// Rows 0 and 1 (the horizontal E axes in S coordinates) of the rotation matrix of

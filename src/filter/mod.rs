@@ -46,6 +46,7 @@ mod config;
 
 pub use config::Config;
 
+use crate::estimator::{Estimator, Status};
 use crate::integrate::{check_dt, Exponential, Integrator};
 use crate::so3::{
     determinant, is_valid_matrix, is_valid_vector, normalize, orthonormality_error, Euler, Matrix3,
@@ -313,7 +314,7 @@ impl<T: Real, I: Integrator> ComplementaryFilter<T, I> {
         }
         let mut r_next = self.integrator.step(&r, &rate, dt);
         let p = c.renorm;
-        if p.every > 0 && (self.steps + 1) % p.every as u64 == 0 {
+        if p.every > 0 && (self.steps + 1).is_multiple_of(p.every as u64) {
             r_next = p.apply(&r_next);
         }
         if !is_valid_matrix(&r_next) {
@@ -336,6 +337,39 @@ impl<T: Real, I: Integrator> ComplementaryFilter<T, I> {
             rate,
             initialised: init,
         })
+    }
+
+    /// Integrates the gyroscope alone (`R⁺ = Rexp(gyro − b, Δt) R`, bias unchanged): the update
+    /// of a sample without a usable accelerometer. It does not initialise `R`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidTimeStep`] for `Δt ≤ 0`, invalid, or `> max_dt`; [`Error::NonFinite`]
+    /// for an invalid gyroscope; [`Error::Saturated`] when the new state would not be
+    /// representable. On any error the state is unchanged.
+    pub fn propagate(&mut self, gyro: Vector3<T>, dt: T) -> Result<(), Error> {
+        check_dt(dt)?;
+        if dt > self.config.max_dt {
+            return Err(Error::InvalidTimeStep);
+        }
+        if !is_valid_vector(&gyro) {
+            return Err(Error::NonFinite);
+        }
+        let rate = valid(gyro - self.bias)?;
+        let v = valid(rate * dt)?;
+        if !v.dot(&v).is_valid() {
+            return Err(Error::Saturated);
+        }
+        let mut r_next = self.integrator.step(&self.r, &rate, dt);
+        let p = self.config.renorm;
+        if p.every > 0 && (self.steps + 1).is_multiple_of(p.every as u64) {
+            r_next = p.apply(&r_next);
+        }
+        if !is_valid_matrix(&r_next) {
+            return Err(Error::Saturated);
+        }
+        self.r = r_next;
+        self.steps += 1;
+        Ok(())
     }
 
     /// The DCM `R` (NED → body, `v_b = R v_n`).
@@ -383,5 +417,52 @@ impl<T: Real, I: Integrator> ComplementaryFilter<T, I> {
     /// Number of accepted updates.
     pub fn steps(&self) -> u64 {
         self.steps
+    }
+}
+
+/// The shared estimator interface. Per-sensor validity: an invalid or zero accelerometer
+/// reading makes the sample a gyroscope-only step ([`ComplementaryFilter::propagate`]), and an
+/// invalid or zero magnetometer reading makes it a 6D update; both are reported in [`Status`].
+/// Valid samples run [`ComplementaryFilter::update`] unchanged (every sample corrects).
+impl<T: Real, I: Integrator> Estimator<T> for ComplementaryFilter<T, I> {
+    fn update(
+        &mut self,
+        gyr: [T; 3],
+        acc: [T; 3],
+        mag: Option<[T; 3]>,
+        dt: T,
+    ) -> Result<Status, Error> {
+        let usable = |v: &Vector3<T>| is_valid_vector(v) && *v != Vector3::zeros();
+        let a = Vector3::from(acc);
+        let m = mag.map(Vector3::from);
+        let mag_ok = m.filter(usable);
+        let mut status = Status {
+            mag_rejected: mag.is_some() && mag_ok.is_none(),
+            ..Status::default()
+        };
+        if usable(&a) {
+            ComplementaryFilter::update(self, Vector3::from(gyr), a, mag_ok, dt)?;
+            status.corrected = true;
+            status.mag_used = mag_ok.is_some();
+        } else {
+            self.propagate(Vector3::from(gyr), dt)?;
+            status.acc_rejected = true;
+        }
+        Ok(status)
+    }
+    fn quaternion(&self) -> Quaternion<T> {
+        ComplementaryFilter::quaternion(self)
+    }
+    fn dcm(&self) -> Matrix3<T> {
+        self.r
+    }
+    fn euler(&self) -> Euler<T> {
+        ComplementaryFilter::euler(self)
+    }
+    fn bias(&self) -> [T; 3] {
+        [self.bias[0], self.bias[1], self.bias[2]]
+    }
+    fn reset(&mut self) {
+        ComplementaryFilter::reset(self)
     }
 }

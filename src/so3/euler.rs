@@ -45,6 +45,7 @@ pub fn wrap_angle<T: Real>(a: T) -> T {
 
 /// Yaw ψ, pitch θ, roll φ in radians (3-2-1 sequence, `R = C1(φ) C2(θ) C3(ψ)`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Euler<T> {
     /// ψ, rotation about the NED down axis, in (−π, π].
     pub yaw: T,

@@ -8,6 +8,7 @@ use crate::{Error, Real};
 
 /// A quaternion `w + x i + y j + z k` (Hamilton, scalar first).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Quaternion<T> {
     /// Scalar part.
     pub w: T,

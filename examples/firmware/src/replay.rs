@@ -4,8 +4,9 @@
 //! step for step, so both write the same bytes:
 //! * `Δt` is the backward difference `t_i − t_{i−1}` of the timestamps (in `f64`); the first row
 //!   looks ahead (`t_1 − t_0`); a non-finite `t` is not used as the previous time.
-//! * `Δt ≤ 0` (or NaN) is rejected before conversion; the sensor values and `Δt` are converted
-//!   with [`Real::try_from_f64`] (NaN, infinities, out-of-range values reject the sample).
+//! * `Δt ≤ 0` (or NaN) is rejected before conversion; the readings and `Δt` are converted by
+//!   the estimator's [`Estimator::sample_from_f64`] (a reading out of the type's range counts
+//!   as absent for that sample; an invalid gyroscope or `Δt` rejects it).
 //! * Every row gets one output line `t,qw,qx,qy,qz` (body → NED) with the state after its
 //!   update, or the unchanged state if the sample was rejected; numbers are written by
 //!   [`attitude::report::write_decimal`] with [`attitude::report::DECIMALS`] decimals.
@@ -16,27 +17,10 @@
 use crate::bench::{attitude_bench_start, attitude_bench_stop};
 use crate::csv::{is_blank, ByteSource, Columns, CsvError, LineReader, Row};
 use attitude::report::{write_decimal, DECIMALS};
-use attitude::so3::{Matrix3, Quaternion, Vector3};
-use attitude::{Error, Real};
+use attitude::so3::Quaternion;
+use attitude::{Error, Estimator, Real, Sample, Status};
 use core::fmt::Write;
 use core::hint::black_box;
-
-/// What the replay needs from an attitude filter.
-pub trait Estimator<T: Real> {
-    /// One update with body rate `gyr` (rad/s), accelerometer `acc`, optional magnetometer `mag`
-    /// and time step `dt` (s). On error the state is unchanged.
-    fn update(
-        &mut self,
-        gyr: Vector3<T>,
-        acc: Vector3<T>,
-        mag: Option<Vector3<T>>,
-        dt: T,
-    ) -> Result<(), Error>;
-    /// The current estimate (body → NED, scalar first, `w ≥ 0`).
-    fn quaternion(&self) -> Quaternion<T>;
-    /// The current DCM `R` (NED → body).
-    fn dcm(&self) -> Matrix3<T>;
-}
 
 /// Why a replay stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,14 +55,6 @@ pub struct Summary {
     pub used_mag: bool,
 }
 
-fn to_t<T: Real>(v: &[f64; 3]) -> Option<Vector3<T>> {
-    Some(Vector3::new(
-        T::try_from_f64(v[0])?,
-        T::try_from_f64(v[1])?,
-        T::try_from_f64(v[2])?,
-    ))
-}
-
 fn next_row<S: ByteSource, const N: usize>(
     input: &mut LineReader<S, N>,
     cols: &Columns,
@@ -104,18 +80,23 @@ pub fn write_row<T: Real, W: Write>(out: &mut W, t: f64, q: &Quaternion<T>) -> c
 
 /// One update between the counter's markers.
 #[inline(always)]
-fn counted_update<T: Real, E: Estimator<T>>(
-    est: &mut E,
-    g: Vector3<T>,
-    a: Vector3<T>,
-    m: Option<Vector3<T>>,
-    dt: T,
-) -> Result<(), Error> {
-    let (g, a, m, dt) = black_box((g, a, m, dt));
+fn counted_update<T: Real, E: Estimator<T>>(est: &mut E, sample: Sample<T>) -> Result<(), Error> {
+    let sample = black_box(sample);
     attitude_bench_start();
-    let r = est.update(g, a, m, dt);
+    let r = update_through_pointer(est, &sample);
     attitude_bench_stop();
-    black_box(r)
+    black_box(r).map(|_| ())
+}
+
+/// The update called through a pointer to the estimator, as a board's control loop does:
+/// inlined into the replay loop, whose frame holds kilobytes of buffers, every state access
+/// would first need an address computation.
+#[inline(never)]
+fn update_through_pointer<T: Real, E: Estimator<T>>(
+    est: &mut E,
+    sample: &Sample<T>,
+) -> Result<Status, Error> {
+    est.update_sample(sample)
 }
 
 /// Runs `est` over every row of `input` and writes the header and one line per row to `out`.
@@ -157,17 +138,10 @@ where
             let result = if !(dt > 0.0) {
                 Err(Error::InvalidTimeStep)
             } else {
-                let m = if use_mag {
-                    s.mag.as_ref().map(to_t::<T>)
-                } else {
-                    None
-                };
-                match (to_t::<T>(&s.gyr), to_t::<T>(&s.acc), m, T::try_from_f64(dt)) {
-                    (Some(g), Some(a), m, Some(dt_t)) if !matches!(m, Some(None)) => {
-                        counted_update(est, g, a, m.flatten(), dt_t)
-                    }
-                    _ => Err(Error::NonFinite),
-                }
+                // the host's conversion: readings in their units into `T`, a reading out of the
+                // type's range counts as absent for that sample
+                let m = if use_mag { s.mag } else { None };
+                counted_update(est, est.sample_from_f64(s.gyr, s.acc, m, dt))
             };
             match result {
                 Ok(()) => summary.accepted += 1,
