@@ -9,10 +9,8 @@
 //! `--frame enu --out FILE` writes `t,qw,qx,qy,qz` (sensor frame relative to ENU, BROAD's
 //! `q_ES`) of the 9D run (6D with `--6d`).
 
-use attitude::ahrs::broad_metric::{
-    remove_heading, signed_heading_error, BroadAccumulator, HeadingOffset,
-};
 use attitude::ahrs::{enu_from_ned, Ahrs, AhrsConfig};
+use attitude::broad::{remove_heading, signed_heading_error, BroadAccumulator, HeadingOffset};
 use attitude::scalar::I8F24;
 use attitude::Real;
 use std::io::{BufRead, BufReader, Read, Write};

@@ -47,6 +47,7 @@
 //!   `#![no_std]` and has no `unsafe`.
 
 pub mod ahrs;
+pub mod broad;
 pub mod calibration;
 pub mod error;
 pub mod estimator;

@@ -6,8 +6,8 @@
 //! within 0.01° of f32, I8F24 within 0.05° of f32, on every metric (the measured differences are
 //! below 0.002°: the filters differ only by rounding).
 
-use attitude::ahrs::broad_metric::BroadAccumulator;
 use attitude::ahrs::{enu_from_ned, Ahrs, AhrsConfig};
+use attitude::broad::BroadAccumulator;
 use attitude::scalar::I8F24;
 use attitude::{Estimator, Real};
 use std::io::{BufRead, BufReader};

@@ -6,7 +6,7 @@
 #[path = "../examples/replay/replay_core.rs"]
 mod replay_core;
 
-use attitude::ahrs::broad_metric::BroadAccumulator;
+use attitude::broad::BroadAccumulator;
 use replay_core::*;
 use std::io::{BufRead, BufReader};
 

@@ -6,8 +6,8 @@
 //! (inclination / heading about NED's vertical) of `q_est ⊗ conj(q_true)`.
 //! Tolerances are stated per test (and per scalar type where the type matters).
 
-use attitude::ahrs::broad_metric::broad_error;
 use attitude::ahrs::{Ahrs, AhrsConfig};
+use attitude::broad::broad_error;
 use attitude::scalar::I8F24;
 use attitude::{Error, Real};
 use proptest::prelude::*;

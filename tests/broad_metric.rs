@@ -1,4 +1,4 @@
-//! The BROAD metric (`attitude::ahrs::broad_metric`) against closed forms.
+//! The BROAD metric (`attitude::broad`) against closed forms.
 //!
 //! Oracle: for `q_err = q_z(δ) ⊗ q_h(θ)` (a heading rotation δ about E's z after a rotation θ
 //! about a horizontal axis), BROAD's heading-first split gives heading error `|δ|` and inclination
@@ -7,7 +7,7 @@
 //! Tolerance 1e-12 rad: a few f64 roundings through the products, except where `acos` near 1
 //! amplifies them (totals near 0 are checked with 1e-7, the conditioning of `acos` at 1).
 
-use attitude::ahrs::broad_metric::{
+use attitude::broad::{
     broad_error, error_quaternion, remove_heading, signed_heading_error, BroadAccumulator,
     HeadingOffset, Rmse,
 };

@@ -20,8 +20,8 @@
 
 #![allow(dead_code)]
 
-use attitude::ahrs::broad_metric::BroadAccumulator;
 use attitude::ahrs::{Ahrs, AhrsConfig};
+use attitude::broad::BroadAccumulator;
 use attitude::filter::{ComplementaryFilter, Config};
 use attitude::integrate::Exponential;
 use attitude::report::{write_decimal, DECIMALS};

@@ -95,3 +95,36 @@ pub(crate) fn scale4<T: Real>(q: &Q<T>, k: T) -> Q<T> {
 pub(crate) fn valid<T: Real, const N: usize>(v: &[T; N]) -> bool {
     T::all_valid(v)
 }
+
+/// `a − b`.
+#[inline(always)]
+pub(crate) fn sub3<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+/// `a + b`.
+#[inline(always)]
+pub(crate) fn add3<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+/// `a · b`.
+#[inline(always)]
+pub(crate) fn dot3<T: Real>(a: &V<T>, b: &V<T>) -> T {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+/// The first-order low-pass step `y ← y + k (x − y)`.
+#[inline(always)]
+pub(crate) fn lp3<T: Real>(y: &mut V<T>, x: &V<T>, k: T) {
+    for i in 0..3 {
+        y[i] += k * (x[i] - y[i]);
+    }
+}
+/// `k a`.
+#[inline(always)]
+pub(crate) fn scale3<T: Real>(a: &V<T>, k: T) -> V<T> {
+    [a[0] * k, a[1] * k, a[2] * k]
+}
+/// `M v` for a row-major 3 × 3 matrix.
+#[inline(always)]
+pub(crate) fn mat_vec<T: Real>(m: &[[T; 3]; 3], v: &V<T>) -> V<T> {
+    [dot3(&m[0], v), dot3(&m[1], v), dot3(&m[2], v)]
+}

@@ -268,31 +268,12 @@ impl<T: Real, I: Integrator> ComplementaryFilter<T, I> {
             _ => self.mag_ref,
         };
         // TRIAD initialisation
-        let mut r = self.r;
         let init = !self.initialised;
-        if init {
-            let acc_pair = VectorPair::new(a, g);
-            r = match m {
-                Some(m) => triad(&acc_pair, &VectorPair::new(m, h), self.config.triad_anchor)?,
-                None => {
-                    // tilt from the accelerometer, heading kept from R as far as possible
-                    let n = self.mag_horizontal;
-                    let e = g.cross(&n);
-                    triad(
-                        &acc_pair,
-                        &VectorPair::new(r * n, n),
-                        crate::wahba::Anchor::First,
-                    )
-                    .or_else(|_| {
-                        triad(
-                            &acc_pair,
-                            &VectorPair::new(r * e, e),
-                            crate::wahba::Anchor::First,
-                        )
-                    })?
-                }
-            };
-        }
+        let r = if init {
+            self.initial_dcm(&a, m.as_ref(), &h)?
+        } else {
+            self.r
+        };
 
         let e_a = a.cross(&(r * g));
         let e_m = m.map(|m| m.cross(&(r * h)));
@@ -336,6 +317,40 @@ impl<T: Real, I: Integrator> ComplementaryFilter<T, I> {
             correction,
             rate,
             initialised: init,
+        })
+    }
+
+    /// The TRIAD attitude of the first sample: from the accelerometer `a` and the magnetometer
+    /// `m` against the references `g` and `h`; without a magnetometer, the tilt from `a` with
+    /// the heading kept from `R` as far as possible.
+    fn initial_dcm(
+        &self,
+        a: &Vector3<T>,
+        m: Option<&Vector3<T>>,
+        h: &Vector3<T>,
+    ) -> Result<Matrix3<T>, Error> {
+        let (a, g, r) = (*a, self.acc_ref, self.r);
+        let h = *h;
+        let acc_pair = VectorPair::new(a, g);
+        Ok(match m {
+            Some(&m) => triad(&acc_pair, &VectorPair::new(m, h), self.config.triad_anchor)?,
+            None => {
+                // tilt from the accelerometer, heading kept from R as far as possible
+                let n = self.mag_horizontal;
+                let e = g.cross(&n);
+                triad(
+                    &acc_pair,
+                    &VectorPair::new(r * n, n),
+                    crate::wahba::Anchor::First,
+                )
+                .or_else(|_| {
+                    triad(
+                        &acc_pair,
+                        &VectorPair::new(r * e, e),
+                        crate::wahba::Anchor::First,
+                    )
+                })?
+            }
         })
     }
 

@@ -32,10 +32,10 @@ pub const MAG_CAL: Affine = Affine {
 pub const GYRO_BIAS: [f32; 3] = [0.0, 0.0, 0.0];
 
 /// Accelerometer → magnetometer misalignment `R_mis` (`m_meas = R_mis m_aligned`), row-major;
-/// the filter corrects each magnetometer sample by `R_misᵀ`.
+/// each magnetometer sample is corrected by `R_misᵀ` ([`align_magnetometer`]).
 pub const MISALIGNMENT: [[f32; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
-/// Sensor → body (FRD) rotation, row-major. The BNO055's default axis map has z out of the top
+/// Sensor → body (FRD) rotation, row-major (`AhrsConfig::mounting`). The BNO055's default axis map has z out of the top
 /// face of the chip: for a board mounted flat, chip up, with the sensor's x along the nose, FRD is
 /// a half turn about x (y and z change sign).
 pub const BODY_FROM_SENSOR: [[f32; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]];
@@ -52,12 +52,8 @@ pub fn calibrate(c: &Affine, raw: [f32; 3]) -> [f32; 3] {
     [v.x, v.y, v.z]
 }
 
-/// The sensor-frame vector in the body frame.
-pub fn to_body(v: &[f32; 3]) -> Vector3<f32> {
-    mat(&BODY_FROM_SENSOR) * Vector3::new(v[0], v[1], v[2])
-}
-
-/// [`MISALIGNMENT`] as a matrix, for the filter configuration.
-pub fn misalignment() -> Matrix3<f32> {
-    mat(&MISALIGNMENT)
+/// The magnetometer in the accelerometer's axes, `R_misᵀ m` (row-major [`MISALIGNMENT`]).
+pub fn align_magnetometer(m: [f32; 3]) -> [f32; 3] {
+    let v = mat(&MISALIGNMENT).transpose() * Vector3::new(m[0], m[1], m[2]);
+    [v.x, v.y, v.z]
 }

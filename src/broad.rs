@@ -14,7 +14,7 @@
 //! ([`signed_heading_error`], [`HeadingOffset`], [`remove_heading`]).
 //!
 //! ```
-//! use attitude::ahrs::broad_metric::broad_error;
+//! use attitude::broad::broad_error;
 //! // 10° about the vertical: heading 10°, inclination 0, total 10°
 //! let h = 5f64.to_radians();
 //! let e = broad_error([h.cos(), 0.0, 0.0, h.sin()], [1.0, 0.0, 0.0, 0.0]);
