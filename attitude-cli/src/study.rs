@@ -1014,7 +1014,7 @@ fn print_table(
     traj: &CourseTrajectory,
     rows: &[Row],
 ) {
-    emit!(out, 
+    emit!(out,
         "course trajectory: {} samples at {} Hz ({:.1} s), {}, seed {}; statistics over t >= {} s; errors wrapped to [-180, 180) deg",
         traj.len(),
         1.0 / traj.dt,

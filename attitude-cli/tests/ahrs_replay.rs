@@ -1,20 +1,18 @@
-//! The replay tool's BROAD path (`examples/replay/replay_core.rs`, included here) on trial 16 of
+//! `attitude replay`'s BROAD path (`attitude_cli::replay`) on trial 16 of
 //! `tests/data/broad`: with the default preset (`Ahrs`) it reports the BROAD metrics of the 9D
 //! run and of a 6D run alongside, and its `--frame enu` output scored again by the library metric
 //! gives the same figures (1e-6°: the output is written with 9 decimals).
 
-#[path = "../examples/replay/replay_core.rs"]
-mod replay_core;
-
 use attitude::ahrs::broad_metric::BroadAccumulator;
-use replay_core::*;
+use attitude_cli::recording::open_reader;
+use attitude_cli::replay::*;
 use std::io::{BufRead, BufReader};
 
 #[test]
 fn replay_reports_broad_metrics() {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/broad/16_undisturbed_fast_translation_B.csv.gz"
+        "/../tests/data/broad/16_undisturbed_fast_translation_B.csv.gz"
     );
     let opts = Options {
         scalar: ScalarKind::F32,

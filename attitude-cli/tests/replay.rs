@@ -1,19 +1,52 @@
-//! The replay tool's logic (`examples/replay/replay_core.rs`, included here): the course file E
-//! reproduced through the CSV path, rejected samples, malformed files, gzip input and the output
-//! format.
+//! `attitude replay`'s logic (`attitude_cli::replay`): the course file E reproduced through the
+//! CSV path, rejected samples, malformed files, gzip input and the output format.
 
-mod common_course;
-#[path = "../examples/replay/replay_core.rs"]
-mod replay_core;
-
-use common_course::{wrap_deg, Table};
-use replay_core::*;
+use attitude_cli::recording::open_reader;
+use attitude_cli::replay::*;
+use std::collections::HashMap;
 use std::io::{Cursor, Write};
 
 fn data_path(name: &str) -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/course")
+        .join("../tests/data/course")
         .join(name)
+}
+
+/// A course reference table: columns by name.
+struct Table {
+    columns: HashMap<String, usize>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    fn load(name: &str) -> Table {
+        let mut reader = csv::Reader::from_path(data_path(name)).unwrap();
+        let columns = reader
+            .headers()
+            .unwrap()
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.trim().to_string(), i))
+            .collect();
+        let rows = reader
+            .records()
+            .map(|r| {
+                r.unwrap()
+                    .iter()
+                    .map(|f| f.trim().parse().unwrap())
+                    .collect()
+            })
+            .collect();
+        Table { columns, rows }
+    }
+    fn get(&self, row: usize, name: &str) -> f64 {
+        self.rows[row][self.columns[name]]
+    }
+}
+
+/// An angle difference wrapped to [-180, 180).
+fn wrap_deg(d: f64) -> f64 {
+    (d + 180.0).rem_euclid(360.0) - 180.0
 }
 
 fn replay(text: &[u8], opts: &Options) -> Result<(Summary, String), ReplayError> {
@@ -161,7 +194,8 @@ fn rejected_samples_are_counted_and_keep_the_estimate() {
     assert!(summary.to_string().contains("6 samples rejected"));
 }
 
-/// A malformed file is an error naming the line; nothing panics.
+/// A malformed file is an error naming the line (and the column of a bad field); nothing
+/// panics.
 #[test]
 fn malformed_files_name_the_line() {
     let opts = Options::default();
@@ -182,8 +216,11 @@ fn malformed_files_name_the_line() {
         row(0.0, GOOD)
     );
     let e = replay(text.as_bytes(), &opts).unwrap_err();
-    assert_eq!(e.line, Some(3));
-    assert!(e.to_string().contains("not a number"), "{e}");
+    assert_eq!((e.line, e.column), (Some(3), Some(2)));
+    assert!(
+        e.to_string().starts_with("line 3, column 2: not a number"),
+        "{e}"
+    );
 
     let e = replay(
         b"t,gyr_x,gyr_y,gyr_z,mag_x,mag_y,mag_z\n0,0,0,0,1,2,3\n",

@@ -1,0 +1,304 @@
+//! The `attitude` binary as a user runs it: help on every subcommand (exit 0), bad flags and
+//! values (exit 2 with a message), malformed files (exit 1, the line and column named), never a
+//! panic (exit 101); `replay DIR --out DIR` with its summary table, and `eval` agreeing with the
+//! replay's own metrics.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn attitude(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_attitude"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn data(path: &str) -> String {
+    format!("{}/../tests/data/{path}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// A fresh scratch folder under the target directory.
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn help_on_every_subcommand() {
+    for args in [
+        &["--help"][..],
+        &["study", "--help"],
+        &["study", "precision", "--help"],
+        &["replay", "--help"],
+        &["calibrate", "--help"],
+        &["calibrate", "ellipsoid", "--help"],
+        &["calibrate", "misalignment", "--help"],
+        &["eval", "--help"],
+    ] {
+        let o = attitude(args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert!(stdout(&o).contains("Usage: attitude"), "{args:?}");
+    }
+}
+
+#[test]
+fn bad_flags_and_values_exit_2_with_a_message() {
+    let file = data("course/C_trajectory_noise1.csv");
+    let mis = data("course/G_misalignment_data_sigma0.csv");
+    for (args, says) in [
+        (&[][..], "Usage"),
+        (&["frobnicate"], "unrecognized subcommand"),
+        (
+            &["replay", "--bogus", &file],
+            "unexpected argument '--bogus'",
+        ),
+        (&["replay", &file, "--scalar"], "a value is required"),
+        (&["replay", &file, "--scalar", "f16"], "invalid value 'f16'"),
+        (&["replay", &file, "--max-gap", "0"], "positive number"),
+        (&["replay", &file, "--frame", "xyz"], "invalid value 'xyz'"),
+        (&["replay"], "required"),
+        (&["study", "--duration", "0"], "positive number"),
+        (&["study", "--noisy", "--noise-free"], "cannot be used with"),
+        (&["study", "precision", "--max-steps", "5"], "not in 100"),
+        (&["calibrate", "misalignment", &mis], "required"),
+        (
+            &["calibrate", "misalignment", &mis, "--dip", "95"],
+            "strictly between",
+        ),
+        (
+            &["calibrate", "misalignment", &mis, "--primary-ref", "0,0,1"],
+            "--secondary-ref",
+        ),
+        (
+            &[
+                "calibrate",
+                "misalignment",
+                &mis,
+                "--dip",
+                "60",
+                "--primary-ref",
+                "0,0,1",
+                "--secondary-ref",
+                "1,0,0",
+            ],
+            "cannot be used with",
+        ),
+        (
+            &[
+                "calibrate",
+                "misalignment",
+                &mis,
+                "--primary-ref",
+                "0,0",
+                "--secondary-ref",
+                "1,0,0",
+            ],
+            "X,Y,Z",
+        ),
+        (
+            &["calibrate", "ellipsoid", &mis, "--iterations", "-3"],
+            "unexpected argument",
+        ),
+        (
+            &["calibrate", "ellipsoid", &mis, "--dip", "60"],
+            "unexpected argument",
+        ),
+        (
+            &[
+                "calibrate",
+                "misalignment",
+                &mis,
+                "--dip",
+                "60",
+                "--solver",
+                "newton",
+            ],
+            "invalid value 'newton'",
+        ),
+        (&["eval", &file], "required"),
+    ] {
+        let o = attitude(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn malformed_files_name_line_and_column() {
+    let dir = scratch("malformed");
+    let bad = dir.join("bad.csv");
+    std::fs::write(
+        &bad,
+        "t,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n0,0,0,0,0,0,9.8\n0.01,0,zero,0,0,0,9.8\n",
+    )
+    .unwrap();
+    let bad = bad.to_str().unwrap();
+    let o = attitude(&["replay", bad]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("line 3, column 3: not a number"),
+        "{}",
+        stderr(&o)
+    );
+    let o = attitude(&["replay", "/nonexistent/recording.csv"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("cannot open"), "{}", stderr(&o));
+    // eval: the recording has no ground truth, the estimates are malformed
+    let o = attitude(&["eval", bad, bad]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("line 3, column 3"), "{}", stderr(&o));
+    let readings = dir.join("readings.txt");
+    std::fs::write(&readings, "1 2 3\n4 five 6\n").unwrap();
+    let o = attitude(&["calibrate", "ellipsoid", readings.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains(":2: column 2: not a number: 'five'"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// A folder in, a folder of estimates out (the same bytes as one file at a time), and a
+/// summary table with the BROAD metrics per file and their mean.
+#[test]
+fn replay_folder_writes_estimates_and_a_summary() {
+    let dir = scratch("replay-folder");
+    let (input, out) = (dir.join("in"), dir.join("out"));
+    std::fs::create_dir_all(&input).unwrap();
+    let trial = "16_undisturbed_fast_translation_B.csv.gz";
+    std::fs::copy(data(&format!("broad/{trial}")), input.join(trial)).unwrap();
+    std::fs::copy(
+        data("course/C_trajectory_noise1.csv"),
+        input.join("course.csv"),
+    )
+    .unwrap();
+    let o = attitude(&[
+        "replay",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--scalar",
+        "f32",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let table = stdout(&o);
+    assert!(
+        table.contains("| 16_undisturbed_fast_translation_B.csv.gz | 53392 | 0 | 0.6885 | 0.4522 | 0.5192 | 0.5192 |"),
+        "{table}"
+    );
+    assert!(
+        table.contains("| course.csv | 3330 | 0 | – | – | – | – |"),
+        "{table}"
+    );
+    assert!(table.contains("| mean of 1 | | | 0.6885 |"), "{table}");
+    let single = dir.join("single.csv");
+    let o = attitude(&[
+        "replay",
+        input.join(trial).to_str().unwrap(),
+        "--out",
+        single.to_str().unwrap(),
+        "--scalar",
+        "f32",
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(
+        std::fs::read(single).unwrap(),
+        std::fs::read(out.join("16_undisturbed_fast_translation_B.csv")).unwrap()
+    );
+    assert!(out.join("course.csv").is_file());
+    // a folder needs --out
+    let o = attitude(&["replay", input.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--out DIR"), "{}", stderr(&o));
+}
+
+/// `eval` scores the replay's output file with the figures the replay itself reported
+/// (the BROAD f32 figures of trial 02: 1.3090 / 1.2449 / 0.4047), in either frame.
+#[test]
+fn eval_scores_a_replay_output() {
+    let dir = scratch("eval");
+    let trial = data("broad/02_undisturbed_slow_rotation_B.csv.gz");
+    for frame in ["ned", "enu"] {
+        let estimates = dir.join(format!("02-{frame}.csv"));
+        let estimates = estimates.to_str().unwrap();
+        let o = attitude(&[
+            "replay", &trial, "--scalar", "f32", "--frame", frame, "--out", estimates,
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let o = attitude(&["eval", &trial, estimates, "--frame", frame]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        assert!(
+            stdout(&o).contains("total 1.3090  heading 1.2449  inclination 0.4047"),
+            "{}",
+            stdout(&o)
+        );
+        let o = attitude(&["eval", &trial, estimates, "--frame", frame, "--json"]);
+        let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(json["rows"], 53240);
+        assert_eq!(json["evaluated"], 32280);
+        assert!((json["total"].as_f64().unwrap() - 1.3090).abs() < 5e-5);
+    }
+    // a different number of rows is an error
+    let short = dir.join("short.csv");
+    std::fs::write(&short, "t,qw,qx,qy,qz\n0,1,0,0,0\n").unwrap();
+    let o = attitude(&["eval", &trial, short.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("53240 rows, the estimates 1"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// `calibrate` through the binary: the text report and valid JSON.
+#[test]
+fn calibrate_through_the_binary() {
+    let file = data("course/H_tumble_raw_counts.csv");
+    let o = attitude(&["calibrate", "ellipsoid", &file, "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((json["norm_after"]["mean"].as_f64().unwrap() - 0.99732).abs() < 1e-5);
+    let file = data("course/G_misalignment_data_sigma0.01.csv");
+    let o = attitude(&["calibrate", "misalignment", &file, "--dip", "60.6"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).contains("iterations 160"), "{}", stdout(&o));
+}
+
+/// The study's JSON is valid and has every row, and the plots are SVG line charts.
+#[test]
+fn study_json_is_valid_and_names_every_row() {
+    let plots = scratch("study-plots");
+    let o = attitude(&[
+        "study",
+        "--json",
+        "--noise-free",
+        "--plots",
+        plots.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(json["sets"].as_array().unwrap().len(), 1);
+    assert_eq!(json["sets"][0]["rows"].as_array().unwrap().len(), 30);
+    // 4 types on the course set and on each of the 3 shipped trials
+    assert_eq!(json["ahrs"].as_array().unwrap().len(), 16);
+    for name in [
+        "euler-error-noise-free.svg",
+        "orthonormality-noise-free.svg",
+    ] {
+        let svg = std::fs::read_to_string(Path::new(&plots).join(name)).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("polyline"),
+            "{name}"
+        );
+    }
+}
