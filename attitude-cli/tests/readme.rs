@@ -68,10 +68,17 @@ fn peer_cells_are_the_peer_results() {
             .find(|k| k.starts_with(&trial))
             .unwrap()
             .clone();
-        let vqf_total = configs["VQF 9D"][&key]["total"].as_f64().unwrap();
-        let vqf_6d = configs["VQF 6D"][&key]["inclination"].as_f64().unwrap();
-        assert_eq!(cells[4], format!("{vqf_total:.3}"), "{trial}");
-        assert_eq!(cells[5], format!("{vqf_6d:.3}"), "{trial}");
+        for (cell, config, metric) in [
+            (&cells[4], "VQF 9D", "total"),
+            (&cells[5], "VQF 6D", "inclination"),
+            (&cells[6], "Fusion 9D (README advanced, gain 0.5)", "total"),
+            (&cells[7], "ahrs Madgwick 9D (gain 0.12 = BROAD TAGP)", "total"),
+        ] {
+            let value = configs[config][&key][metric].as_f64().unwrap();
+            // the README rounds each cell to the digits it shows
+            let decimals = cell.split('.').nth(1).map_or(0, str::len);
+            assert_eq!(*cell, format!("{value:.decimals$}"), "{trial} {config}");
+        }
     }
 }
 
