@@ -72,7 +72,11 @@ fn peer_cells_are_the_peer_results() {
             (&cells[4], "VQF 9D", "total"),
             (&cells[5], "VQF 6D", "inclination"),
             (&cells[6], "Fusion 9D (README advanced, gain 0.5)", "total"),
-            (&cells[7], "ahrs Madgwick 9D (gain 0.12 = BROAD TAGP)", "total"),
+            (
+                &cells[7],
+                "ahrs Madgwick 9D (gain 0.12 = BROAD TAGP)",
+                "total",
+            ),
         ] {
             let value = configs[config][&key][metric].as_f64().unwrap();
             // the README rounds each cell to the digits it shows
