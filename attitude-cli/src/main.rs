@@ -94,11 +94,16 @@ struct PrecisionArgs {
     no_plots: bool,
 }
 
-/// Input: CSV with a header, BROAD column names (t, gyr_x..z rad/s, acc_x..z, mag_x..z; extra
-/// columns ignored; course files with gyro_x..z_counts are converted); .csv.gz accepted.
-/// Samples the estimator rejects are counted on stderr and keep the current estimate (exit 0); a
-/// malformed file is an error naming its line and column (exit 1).
+/// What `replay` tells after its options.
+const REPLAY_NOTES: &str = "Input: CSV with a header, BROAD column names (t, gyr_x..z rad/s, \
+acc_x..z, mag_x..z, optional ground truth qw,qx,qy,qz,movement; extra columns ignored; course \
+files with gyro_x..z_counts are converted); .csv.gz accepted. Samples the estimator rejects are \
+counted on stderr and keep the current estimate (exit 0); a malformed file is an error naming \
+its line and column (exit 1). With ground truth, the BROAD metrics are reported on stderr (a \
+folder: a summary table on stdout).";
+
 #[derive(Args)]
+#[command(after_help = REPLAY_NOTES)]
 struct ReplayArgs {
     /// A recording (`-` for standard input), or a folder of them (needs --out DIR).
     input: PathBuf,
@@ -128,13 +133,16 @@ struct ReplayArgs {
 }
 
 #[derive(Args)]
+#[command(
+    after_help = "FILE holds one reading per line, whitespace- or comma-separated \
+(plain or gzip); an optional header line, blank lines and `#` comments are skipped."
+)]
 struct CalibrateArgs {
     #[command(subcommand)]
     method: CalibrationMethod,
 }
 
-/// FILE holds one reading per line, whitespace- or comma-separated; an optional header line,
-/// blank lines and `#` comments are skipped.
+/// The calibration methods.
 #[derive(Subcommand)]
 enum CalibrationMethod {
     /// Ellipsoid calibration (Dorveaux) of one 3-axis sensor (the first three columns):
