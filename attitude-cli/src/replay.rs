@@ -1,40 +1,30 @@
-//! The replay tool's logic (CSV parsing, filter run, output), shared by `examples/replay/main.rs`
-//! and the tests (`tests/replay.rs` includes this file with `#[path]`).
-//!
-//! Input: CSV with a header. Columns are found by name: `t` (s), gyro `gyr_x, gyr_y, gyr_z`
-//! (rad/s) or, if those are absent, the course's `gyro_x_counts, gyro_y_counts, gyro_z_counts`
-//! (`rad/s = counts / 131.068 · π / 180`), `acc_x..z`, optional `mag_x..z`; other columns are
-//! ignored. `Δt` comes from consecutive timestamps (`t_i − t_{i−1}`; the first row uses
-//! `t_1 − t_0`).
+//! `attitude replay`: an estimator over a recording (or a folder of them), the estimates out.
 //!
 //! Estimators: by default [`attitude::ahrs::Ahrs`] with `AhrsConfig::default()` (the accurate
-//! one); `--preset complementary` runs the complementary filter with its real-IMU defaults and
-//! `--preset course` the course's configuration. When the file has ground-truth columns
+//! one); [`Preset::Complementary`] runs the complementary filter with its real-IMU defaults and
+//! [`Preset::Course`] the course's configuration. When the file has ground-truth columns
 //! `qw, qx, qy, qz` (BROAD's `q_ES`, sensor → ENU) and `movement`, the summary gives the BROAD
-//! metrics (RMSE of total, heading and inclination error over `movement == 1`) of the 9D run and
-//! of a 6D run alongside.
+//! metrics (RMSE of total, heading and inclination error over `movement == 1`) of the run and of
+//! a 6D run alongside.
 //!
-//! A sample the filter (or the conversion to the scalar type) rejects is counted and reported,
-//! and its row still gets the current estimate. A malformed file (wrong number of columns, text
-//! that is not a number, missing required columns) is an error naming the line.
+//! `Δt` comes from consecutive timestamps (`t_i − t_{i−1}`; the first row uses `t_1 − t_0`). A
+//! sample the estimator (or the conversion to the scalar type) rejects is counted and reported,
+//! and its row still gets the current estimate. A malformed file is an error naming the line
+//! (see [`crate::recording`]).
 
-#![allow(dead_code)]
-
-use attitude::ahrs::{Ahrs, AhrsConfig};
+use crate::estimators::Estimator;
+use crate::recording::{RecordingError, SampleReader};
 use attitude::broad::BroadAccumulator;
-use attitude::filter::{ComplementaryFilter, Config};
-use attitude::integrate::Exponential;
+use attitude::filter::Config;
 use attitude::report::{write_decimal, DECIMALS};
 use attitude::scalar::{I16F16, I16F48, I8F24};
-use attitude::{Error, Estimator, Real};
+use attitude::{Error, Real};
 use std::fmt;
-use std::io::{self, BufRead, Write};
+use std::io::{self, Read, Write};
 
-/// Course gyro scale: counts per deg/s.
-pub const COURSE_COUNTS_PER_DPS: f64 = 131.068;
-
-/// The scalar type the filter runs in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The scalar type the estimator runs in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[value(rename_all = "lower")]
 pub enum ScalarKind {
     /// `f64`.
     F64,
@@ -48,24 +38,10 @@ pub enum ScalarKind {
     I16F48,
 }
 
-impl ScalarKind {
-    /// Parses `f64|f32|i8f24|i16f16|i16f48` (case-insensitive).
-    pub fn parse(s: &str) -> Option<Self> {
-        Some(match s.to_ascii_lowercase().as_str() {
-            "f64" => ScalarKind::F64,
-            "f32" => ScalarKind::F32,
-            "i8f24" => ScalarKind::I8F24,
-            "i16f16" => ScalarKind::I16F16,
-            "i16f48" => ScalarKind::I16F48,
-            _ => return None,
-        })
-    }
-}
-
-/// Which filter configuration.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which estimator and configuration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Preset {
-    /// [`attitude::ahrs::Ahrs`] with `AhrsConfig::default()` (the default).
+    /// `attitude::ahrs::Ahrs` with `AhrsConfig::default()` (the default).
     Ahrs,
     /// The complementary filter with `Config::default()`: a real IMU (specific force, dip from
     /// the data, TRIAD start).
@@ -75,7 +51,7 @@ pub enum Preset {
 }
 
 /// Output frame of the quaternion.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Frame {
     /// `q_NB`: body → NED (the crate's quaternion, `Rᵀ`).
     Ned,
@@ -88,7 +64,7 @@ pub enum Frame {
 pub struct Options {
     /// Scalar type.
     pub scalar: ScalarKind,
-    /// Filter preset.
+    /// Estimator preset.
     pub preset: Preset,
     /// Ignore the magnetometer (6D).
     pub no_mag: bool,
@@ -114,30 +90,26 @@ impl Default for Options {
     }
 }
 
-/// A replay error: a malformed file (with its 1-based line number), an I/O error or a bad
+/// A replay error: a malformed file (with its 1-based line and column), an I/O error or a bad
 /// configuration.
 #[derive(Debug)]
 pub struct ReplayError {
     /// 1-based line number in the input, when the error is about a line.
     pub line: Option<usize>,
+    /// 1-based column number, when the error is about one field.
+    pub column: Option<usize>,
     /// What is wrong.
     pub message: String,
-    /// The output was closed by its reader (`replay FILE | head`): not a failure of the replay,
-    /// the reader has what it wanted.
+    /// The output was closed by its reader (`attitude replay FILE | head`): not a failure of the
+    /// replay, the reader has what it wanted.
     pub closed_output: bool,
 }
 
 impl ReplayError {
-    fn at(line: usize, message: impl Into<String>) -> Self {
-        ReplayError {
-            line: Some(line),
-            message: message.into(),
-            closed_output: false,
-        }
-    }
     fn plain(message: impl Into<String>) -> Self {
         ReplayError {
             line: None,
+            column: None,
             message: message.into(),
             closed_output: false,
         }
@@ -146,12 +118,15 @@ impl ReplayError {
 
 impl fmt::Display for ReplayError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.line {
-            Some(l) => write!(f, "line {l}: {}", self.message),
-            None => f.write_str(&self.message),
+        match (self.line, self.column) {
+            (Some(l), Some(c)) => write!(f, "line {l}, column {c}: {}", self.message),
+            (Some(l), None) => write!(f, "line {l}: {}", self.message),
+            _ => f.write_str(&self.message),
         }
     }
 }
+
+impl std::error::Error for ReplayError {}
 
 impl From<io::Error> for ReplayError {
     fn from(e: io::Error) -> Self {
@@ -162,135 +137,15 @@ impl From<io::Error> for ReplayError {
     }
 }
 
-/// How the gyro columns are given.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum GyroColumns {
-    /// `gyr_x..z` in rad/s.
-    RadPerSec([usize; 3]),
-    /// `gyro_x..z_counts`, course scale.
-    CourseCounts([usize; 3]),
-}
-
-/// Column indices found in the header.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Columns {
-    /// Number of columns every row must have.
-    pub count: usize,
-    /// `t`.
-    pub t: usize,
-    /// Gyro.
-    pub gyro: GyroColumns,
-    /// `acc_x..z`.
-    pub acc: [usize; 3],
-    /// `mag_x..z`, if present.
-    pub mag: Option<[usize; 3]>,
-    /// Ground truth `qw, qx, qy, qz` and `movement`, if present.
-    pub truth: Option<([usize; 4], usize)>,
-}
-
-/// Finds the columns by name in the header line (line 1).
-///
-/// # Errors
-/// A [`ReplayError`] naming line 1 when `t`, the accelerometer or the gyro columns are missing.
-pub fn parse_header(line: &str) -> Result<Columns, ReplayError> {
-    let names: Vec<&str> = line
-        .trim_end_matches(['\r', '\n'])
-        .split(',')
-        .map(str::trim)
-        .collect();
-    let find = |n: &str| names.iter().position(|c| *c == n);
-    let three =
-        |a: &str, b: &str, c: &str| -> Option<[usize; 3]> { Some([find(a)?, find(b)?, find(c)?]) };
-    let t = find("t").ok_or_else(|| ReplayError::at(1, "header has no `t` column"))?;
-    let gyro = if let Some(g) = three("gyr_x", "gyr_y", "gyr_z") {
-        GyroColumns::RadPerSec(g)
-    } else if let Some(g) = three("gyro_x_counts", "gyro_y_counts", "gyro_z_counts") {
-        GyroColumns::CourseCounts(g)
-    } else {
-        return Err(ReplayError::at(
-            1,
-            "header has neither gyr_x,gyr_y,gyr_z nor gyro_x_counts,gyro_y_counts,gyro_z_counts",
-        ));
-    };
-    let acc = three("acc_x", "acc_y", "acc_z")
-        .ok_or_else(|| ReplayError::at(1, "header has no acc_x,acc_y,acc_z columns"))?;
-    let mag = three("mag_x", "mag_y", "mag_z");
-    let truth = (|| {
-        Some((
-            [find("qw")?, find("qx")?, find("qy")?, find("qz")?],
-            find("movement")?,
-        ))
-    })();
-    Ok(Columns {
-        truth,
-        count: names.len(),
-        t,
-        gyro,
-        acc,
-        mag,
-    })
-}
-
-/// One parsed row, in f64 (gyro already in rad/s).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sample {
-    /// 1-based line number.
-    pub line: usize,
-    /// Time (s).
-    pub t: f64,
-    /// Gyro (rad/s).
-    pub gyro: [f64; 3],
-    /// Accelerometer.
-    pub acc: [f64; 3],
-    /// Magnetometer.
-    pub mag: Option<[f64; 3]>,
-    /// Ground truth `q_ES` and whether the row is evaluated (`movement == 1`).
-    pub truth: Option<([f64; 4], bool)>,
-}
-
-/// Parses one data row. `nan`, `inf` are numbers (the sample is then rejected by the filter,
-/// not the file).
-///
-/// # Errors
-/// A [`ReplayError`] naming the line for a wrong number of columns or a field that is not a
-/// number.
-pub fn parse_row(text: &str, line: usize, cols: &Columns) -> Result<Sample, ReplayError> {
-    let fields: Vec<&str> = text.trim_end_matches(['\r', '\n']).split(',').collect();
-    if fields.len() != cols.count {
-        return Err(ReplayError::at(
-            line,
-            format!("expected {} columns, found {}", cols.count, fields.len()),
-        ));
-    }
-    let num = |i: usize| -> Result<f64, ReplayError> {
-        let f = fields[i].trim();
-        f.parse::<f64>()
-            .map_err(|_| ReplayError::at(line, format!("column {} is not a number: {f:?}", i + 1)))
-    };
-    let v3 = |c: [usize; 3]| -> Result<[f64; 3], ReplayError> {
-        Ok([num(c[0])?, num(c[1])?, num(c[2])?])
-    };
-    let gyro = match cols.gyro {
-        GyroColumns::RadPerSec(c) => v3(c)?,
-        GyroColumns::CourseCounts(c) => {
-            let k = v3(c)?;
-            k.map(|x| x / COURSE_COUNTS_PER_DPS * std::f64::consts::PI / 180.0)
+impl From<RecordingError> for ReplayError {
+    fn from(e: RecordingError) -> Self {
+        ReplayError {
+            line: e.line,
+            column: e.column,
+            message: e.message,
+            closed_output: false,
         }
-    };
-    Ok(Sample {
-        line,
-        t: num(cols.t)?,
-        gyro,
-        acc: v3(cols.acc)?,
-        mag: cols.mag.map(v3).transpose()?,
-        truth: match cols.truth {
-            Some((q, m)) => Some((
-                [num(q[0])?, num(q[1])?, num(q[2])?, num(q[3])?],
-                num(m)? == 1.0,
-            )),
-            None => None,
-        },
-    })
+    }
 }
 
 /// Why samples were rejected, counted.
@@ -340,7 +195,7 @@ pub struct Summary {
     /// Rejected samples by reason.
     pub rejected: Rejections,
     /// Accepted samples whose accelerometer reading was invalid or out of the type's range and
-    /// counted as absent.
+    /// counted as absent (the gyroscope was still integrated).
     pub acc_absent: usize,
     /// Accepted samples whose magnetometer reading counted as absent.
     pub mag_absent: usize,
@@ -411,53 +266,13 @@ impl fmt::Display for Summary {
 ///
 /// # Errors
 /// A [`ReplayError`] for a malformed file or an I/O error; rejected samples are not errors.
-pub fn run<R: BufRead, W: Write>(input: R, out: W, opts: &Options) -> Result<Summary, ReplayError> {
+pub fn run<R: Read, W: Write>(input: R, out: W, opts: &Options) -> Result<Summary, ReplayError> {
     match opts.scalar {
         ScalarKind::F64 => run_typed::<f64, R, W>(input, out, opts),
         ScalarKind::F32 => run_typed::<f32, R, W>(input, out, opts),
         ScalarKind::I8F24 => run_typed::<I8F24, R, W>(input, out, opts),
         ScalarKind::I16F16 => run_typed::<I16F16, R, W>(input, out, opts),
         ScalarKind::I16F48 => run_typed::<I16F48, R, W>(input, out, opts),
-    }
-}
-
-/// Reads the data rows one at a time, skipping empty lines.
-struct Rows<R> {
-    lines: io::Lines<R>,
-    line: usize,
-    cols: Columns,
-}
-
-impl<R: BufRead> Rows<R> {
-    fn next(&mut self) -> Result<Option<Sample>, ReplayError> {
-        loop {
-            let Some(text) = self.lines.next() else {
-                return Ok(None);
-            };
-            self.line += 1;
-            let text = text.map_err(|e| ReplayError::at(self.line, format!("cannot read: {e}")))?;
-            if text.trim().is_empty() {
-                continue;
-            }
-            return parse_row(&text, self.line, &self.cols).map(Some);
-        }
-    }
-}
-
-/// Wraps a byte source in a line reader, decompressing it when it starts with the gzip magic
-/// bytes `1f 8b` (so `.csv.gz` works whatever the file is called).
-///
-/// # Errors
-/// An I/O error while peeking at the first bytes.
-pub fn open_reader<'a, R: io::Read + 'a>(raw: R) -> io::Result<Box<dyn BufRead + 'a>> {
-    let mut r = io::BufReader::new(raw);
-    let magic = r.fill_buf()?;
-    if magic.len() >= 2 && magic[0] == 0x1f && magic[1] == 0x8b {
-        Ok(Box::new(io::BufReader::new(
-            flate2::bufread::MultiGzDecoder::new(r),
-        )))
-    } else {
-        Ok(Box::new(r))
     }
 }
 
@@ -496,13 +311,8 @@ fn qmul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
     ]
 }
 
-/// The estimator's quaternion as `f64`.
-fn quaternion_f64<T: Real>(e: &dyn Estimator<T>) -> [f64; 4] {
-    e.quaternion().to_array().map(|c| c.to_f64())
-}
-
-/// `q_ES = q_EN ⊗ q_NS`, `w ≥ 0`.
-fn enu(q: [f64; 4]) -> [f64; 4] {
+/// The ENU quaternion of a body → NED one: `q_ES = q_EN ⊗ q_NS`, `w ≥ 0`.
+pub fn enu(q: [f64; 4]) -> [f64; 4] {
     let h = std::f64::consts::FRAC_1_SQRT_2;
     let e = qmul([0.0, h, h, 0.0], q);
     if e[0] < 0.0 {
@@ -512,46 +322,34 @@ fn enu(q: [f64; 4]) -> [f64; 4] {
     }
 }
 
-fn run_typed<T: Real, R: BufRead, W: Write>(
+fn run_typed<T: Real, R: Read, W: Write>(
     input: R,
     mut out: W,
     opts: &Options,
 ) -> Result<Summary, ReplayError> {
-    let mut lines = input.lines();
-    let header = match lines.next() {
-        Some(h) => h.map_err(|e| ReplayError::at(1, format!("cannot read: {e}")))?,
-        None => return Err(ReplayError::at(1, "empty file (no header)")),
-    };
-    let cols = parse_header(&header)?;
+    let mut rows = SampleReader::new(input)?;
+    let layout = rows.layout();
     let config = config_for::<T>(opts);
     let bad = |e: Error| ReplayError::plain(format!("invalid filter configuration: {e}"));
     let max_dt = config.max_dt.to_f64();
-    let new_estimator = || -> Result<Box<dyn Estimator<T>>, ReplayError> {
-        Ok(match opts.preset {
-            Preset::Ahrs => {
-                let mut c = AhrsConfig::default();
-                c.max_dt = max_dt;
-                Box::new(Ahrs::new(&c).map_err(bad)?)
-            }
-            _ => Box::new(ComplementaryFilter::<T, Exponential>::new(config).map_err(bad)?),
-        })
+    let new_estimator = || -> Result<Estimator<T>, ReplayError> {
+        match opts.preset {
+            Preset::Ahrs => Estimator::ahrs_with_max_dt(max_dt),
+            _ => Estimator::complementary(config),
+        }
+        .map_err(bad)
     };
     let mut filter = new_estimator()?;
-    let use_mag = cols.mag.is_some() && !opts.no_mag;
+    let use_mag = layout.magnetometer && !opts.no_mag;
     // the 6D twin for the BROAD metrics, and the accumulators
-    let mut twin = match (cols.truth, use_mag) {
-        (Some(_), true) => Some(new_estimator()?),
+    let mut twin = match (layout.truth, use_mag) {
+        (true, true) => Some(new_estimator()?),
         _ => None,
     };
     let mut acc_run = BroadAccumulator::default();
     let mut acc_6d = BroadAccumulator::default();
     let mut evaluated = 0usize;
-    let has_truth = cols.truth.is_some();
-    let mut rows = Rows {
-        lines,
-        line: 1,
-        cols,
-    };
+    let has_truth = layout.truth;
     let mut summary = Summary {
         used_mag: use_mag,
         ..Summary::default()
@@ -562,10 +360,10 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
         b"t,qw,qx,qy,qz\n"
     })?;
 
-    let mut current = rows.next()?;
+    let mut current = rows.next_sample()?;
     let mut prev_t: Option<f64> = None;
     while let Some(s) = current {
-        let next = rows.next()?;
+        let next = rows.next_sample()?;
         summary.rows += 1;
         // Δt: backward difference; the first row looks ahead.
         let dt = match (prev_t, &next) {
@@ -574,7 +372,7 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
             (None, None) => None,
         };
         if opts.euler {
-            let e = filter.euler().to_degrees_f64();
+            let e = filter.euler_degrees();
             write_row(&mut out, s.t, &e)?;
         }
         if let Some(dt) = dt {
@@ -585,9 +383,9 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
                 // a reading out of its range counts as absent for that sample
                 let mag = if use_mag { s.mag } else { None };
                 if let Some(tw) = twin.as_mut() {
-                    let _ = tw.update_sample(&tw.sample_from_f64(s.gyro, s.acc, None, dt));
+                    let _ = tw.update(s.gyro, s.acc, None, dt);
                 }
-                filter.update_sample(&filter.sample_from_f64(s.gyro, s.acc, mag, dt))
+                filter.update(s.gyro, s.acc, mag, dt)
             };
             match result {
                 Ok(status) => {
@@ -613,14 +411,14 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
             }
         }
         if let Some((q_ref, true)) = s.truth {
-            let q = enu(quaternion_f64(filter.as_ref()));
+            let q = enu(filter.quaternion());
             acc_run.push(q, q_ref);
-            let q6 = twin.as_ref().map_or(q, |t| enu(quaternion_f64(t.as_ref())));
+            let q6 = twin.as_ref().map_or(q, |t| enu(t.quaternion()));
             acc_6d.push(q6, q_ref);
             evaluated += 1;
         }
         if !opts.euler {
-            let q = quaternion_f64(filter.as_ref());
+            let q = filter.quaternion();
             let q = match opts.frame {
                 Frame::Ned => q,
                 Frame::Enu => enu(q),
@@ -642,4 +440,131 @@ fn run_typed<T: Real, R: BufRead, W: Write>(
         });
     }
     Ok(summary)
+}
+
+/// One file of a folder replay.
+#[derive(Debug)]
+pub struct FileResult {
+    /// The input file.
+    pub input: std::path::PathBuf,
+    /// The estimate file written.
+    pub output: std::path::PathBuf,
+    /// What the replay did, or why it failed.
+    pub result: Result<Summary, ReplayError>,
+}
+
+/// The estimate file's name for a recording: `NAME.csv.gz` and `NAME.csv` give `NAME.csv`.
+pub fn output_name(input: &std::path::Path) -> String {
+    let name = input
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let stem = name.strip_suffix(".gz").unwrap_or(&name);
+    let stem = stem.strip_suffix(".csv").unwrap_or(stem);
+    format!("{stem}.csv")
+}
+
+/// The recordings of a folder: its files ending in `.csv` or `.csv.gz`, sorted by name.
+///
+/// # Errors
+/// The folder cannot be read.
+pub fn recordings_in(dir: &std::path::Path) -> io::Result<Vec<std::path::PathBuf>> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir)? {
+        let path = entry?.path();
+        let name = path.to_string_lossy();
+        if path.is_file() && (name.ends_with(".csv") || name.ends_with(".csv.gz")) {
+            files.push(path);
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// Replays every recording of `files` into `out_dir` (one estimate file each, see
+/// [`output_name`]), the files in parallel; `progress` counts the files done.
+pub fn replay_files(
+    files: &[std::path::PathBuf],
+    out_dir: &std::path::Path,
+    opts: &Options,
+    progress: &indicatif::ProgressBar,
+) -> Vec<FileResult> {
+    use rayon::prelude::*;
+    files
+        .par_iter()
+        .map(|input| {
+            let output = out_dir.join(output_name(input));
+            let result = (|| {
+                let reader = crate::recording::open_path(input)?;
+                let file = std::fs::File::create(&output).map_err(|e| {
+                    ReplayError::plain(format!("cannot create {}: {e}", output.display()))
+                })?;
+                run(reader, io::BufWriter::new(file), opts)
+            })();
+            progress.inc(1);
+            FileResult {
+                input: input.clone(),
+                output,
+                result,
+            }
+        })
+        .collect()
+}
+
+/// The summary table of a folder replay (Markdown): per file the rows, rejected samples and,
+/// when the file has ground truth, the BROAD metrics; then their mean over the files that have
+/// them.
+pub fn summary_table(results: &[FileResult]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| file | rows | rejected | total (deg) | heading (deg) | inclination (deg) | 6D inclination (deg) |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|");
+    let mut sums = [0.0f64; 4];
+    let mut scored = 0usize;
+    for r in results {
+        let name = r
+            .input
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        match &r.result {
+            Ok(summary) => {
+                let metrics = match &summary.broad {
+                    Some(b) => {
+                        let v = [b.run[0], b.run[1], b.run[2], b.six_d[2]];
+                        for (sum, x) in sums.iter_mut().zip(v) {
+                            *sum += x;
+                        }
+                        scored += 1;
+                        format!("{:.4} | {:.4} | {:.4} | {:.4}", v[0], v[1], v[2], v[3])
+                    }
+                    None => "– | – | – | –".to_string(),
+                };
+                let _ = writeln!(
+                    s,
+                    "| {name} | {} | {} | {metrics} |",
+                    summary.rows,
+                    summary.rejected.total()
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(s, "| {name} | error: {e} | | | | | |");
+            }
+        }
+    }
+    if scored > 0 {
+        let n = scored as f64;
+        let _ = writeln!(
+            s,
+            "| mean of {scored} | | | {:.4} | {:.4} | {:.4} | {:.4} |",
+            sums[0] / n,
+            sums[1] / n,
+            sums[2] / n,
+            sums[3] / n
+        );
+    }
+    s
 }

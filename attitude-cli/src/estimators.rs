@@ -1,0 +1,102 @@
+//! Every call the tools make into the library's estimators goes through [`Estimator`], a thin
+//! owner of a `Box<dyn attitude::Estimator<T>>`: [`Ahrs`] or the [`ComplementaryFilter`], with
+//! the outputs in f64 and readings in their own units converted by the estimator itself
+//! ([`attitude::Estimator::sample_from_f64`]).
+
+use attitude::ahrs::{Ahrs, AhrsConfig};
+use attitude::filter::{ComplementaryFilter, Config};
+use attitude::integrate::Exponential;
+use attitude::so3::{Matrix3, Vector3};
+use attitude::{Error, Real, Status};
+
+/// One of the library's estimators, in the scalar type `T`.
+pub struct Estimator<T: Real>(Box<dyn attitude::Estimator<T>>);
+
+/// The value the default `Ahrs` takes for the accelerometer at rest (m/s²): what a unit
+/// specific-force direction is scaled by to read as an accelerometer.
+pub fn ahrs_gravity() -> f64 {
+    AhrsConfig::default().gravity
+}
+
+impl<T: Real + 'static> Estimator<T> {
+    /// [`Ahrs`] with [`AhrsConfig::default()`].
+    ///
+    /// # Errors
+    /// The configuration's error (the default is valid in every supported type).
+    pub fn ahrs() -> Result<Self, Error> {
+        Self::ahrs_with_max_dt(AhrsConfig::default().max_dt)
+    }
+
+    /// [`Ahrs`] with [`AhrsConfig::default()`] and the gap limit `max_dt` (s).
+    ///
+    /// # Errors
+    /// The configuration's error (a `max_dt` that is not positive and finite, or that the type
+    /// cannot represent).
+    pub fn ahrs_with_max_dt(max_dt: f64) -> Result<Self, Error> {
+        let mut config = AhrsConfig::default();
+        config.max_dt = max_dt;
+        Ok(Estimator(Box::new(Ahrs::<T>::new(&config)?)))
+    }
+
+    /// The complementary filter with `config`.
+    ///
+    /// # Errors
+    /// The configuration's error.
+    pub fn complementary(config: Config<T>) -> Result<Self, Error> {
+        Ok(Estimator(Box::new(
+            ComplementaryFilter::<T, Exponential>::new(config)?,
+        )))
+    }
+
+    /// One update from readings in their own units: gyroscope (rad/s), accelerometer (m/s² for
+    /// `Ahrs`), optional magnetometer (`None`: 6D) and the time step `dt` (s). A reading out of
+    /// the scalar type's range counts as absent for this sample ([`Status`] says so).
+    ///
+    /// # Errors
+    /// The estimator's error; its state is then unchanged.
+    pub fn update(
+        &mut self,
+        gyro: [f64; 3],
+        acc: [f64; 3],
+        mag: Option<[f64; 3]>,
+        dt: f64,
+    ) -> Result<Status, Error> {
+        let sample = self.0.sample_from_f64(gyro, acc, mag, dt);
+        self.0.update_sample(&sample)
+    }
+
+    /// One update with readings already in `T` (the course trajectory's exact values).
+    ///
+    /// # Errors
+    /// The estimator's error; its state is then unchanged.
+    pub fn update_exact(
+        &mut self,
+        gyro: Vector3<T>,
+        acc: Vector3<T>,
+        mag: Option<Vector3<T>>,
+        dt: T,
+    ) -> Result<Status, Error> {
+        let array = |x: Vector3<T>| [x[0], x[1], x[2]];
+        self.0.update(array(gyro), array(acc), mag.map(array), dt)
+    }
+
+    /// The attitude quaternion `[w, x, y, z]`, body → NED, `w ≥ 0`.
+    pub fn quaternion(&self) -> [f64; 4] {
+        self.0.quaternion().to_array().map(|c| c.to_f64())
+    }
+
+    /// The DCM `R = C_b←n`.
+    pub fn dcm(&self) -> Matrix3<f64> {
+        self.0.dcm().map(|x| x.to_f64())
+    }
+
+    /// Yaw, pitch and roll in degrees.
+    pub fn euler_degrees(&self) -> [f64; 3] {
+        self.0.euler().to_degrees_f64()
+    }
+
+    /// The gyroscope bias estimate (rad/s).
+    pub fn bias(&self) -> [f64; 3] {
+        self.0.bias().map(|x| x.to_f64())
+    }
+}
