@@ -1,0 +1,446 @@
+//! The Python classes `attitude.Ahrs` and `attitude.ComplementaryFilter` (over
+//! [`crate::estimator::Engine`]).
+
+use crate::convert::{array, bool_array, data, err, float_array, rows, value_error};
+use crate::estimator::{
+    new_ahrs, new_complementary, AhrsSpec, BatchIn, BatchOut, CfSpec, ConfigError, Engine, Frame,
+    Sample, ScalarKind, StatusValue, Steps, Value, AHRS_KEYWORDS, CF_KEYWORDS,
+};
+use numpy::{PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyString};
+
+pub fn parse_scalar(s: &str) -> PyResult<ScalarKind> {
+    ScalarKind::parse(s).ok_or_else(|| {
+        value_error(
+            "scalar",
+            format!("expected 'f32', 'f64', 'i8f24' or 'i16f48', got {s:?}"),
+        )
+    })
+}
+
+fn parse_frame(s: &str) -> PyResult<Frame> {
+    Frame::parse(s)
+        .ok_or_else(|| value_error("frame", format!("expected 'ned' or 'enu', got {s:?}")))
+}
+
+/// A Python configuration value as a [`Value`].
+fn to_value(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
+    if obj.is_none() {
+        return Ok(Value::None);
+    }
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(Value::Bool(obj.extract()?));
+    }
+    if let Ok(s) = obj.downcast::<PyString>() {
+        return Ok(Value::Str(s.to_cow()?.to_ascii_lowercase()));
+    }
+    if let Ok(x) = obj.extract::<f64>() {
+        return Ok(Value::Float(x));
+    }
+    let a = float_array(obj, name)?;
+    let d = data(&a, name)?;
+    match a.shape() {
+        [3] => Ok(Value::Vec3([d[0], d[1], d[2]])),
+        [3, 3] => Ok(Value::Mat3([0, 1, 2].map(|i| [0, 1, 2].map(|j| d[3 * i + j])))),
+        s => Err(value_error(name, format!("unsupported shape {s:?}"))),
+    }
+}
+
+fn from_value<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::None => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Float(x) => x.into_pyobject(py)?.into_any(),
+        Value::Str(s) => PyString::new(py, s).into_any(),
+        Value::Vec3(v) => array(py, v.to_vec(), &[3])?,
+        Value::Mat3(m) => array(py, m.iter().flatten().copied().collect(), &[3, 3])?,
+    })
+}
+
+fn config_error(e: ConfigError, known: &[&str]) -> PyErr {
+    match e {
+        ConfigError::Unknown(n) => PyTypeError::new_err(format!(
+            "unexpected keyword argument {n:?} (the configuration keywords are: {})",
+            known.join(", ")
+        )),
+        ConfigError::BadValue(n, what) => PyValueError::new_err(format!("{n}: expected {what}")),
+    }
+}
+
+/// The shared state of both classes.
+struct Core {
+    engine: Box<dyn Engine>,
+    scalar: ScalarKind,
+    frame: Frame,
+}
+
+/// `dt` of a batch: a float or an `(N,)` array.
+enum DtArg<'py> {
+    Constant(f64),
+    Each(PyReadonlyArrayDyn<'py, f64>),
+}
+
+fn dt_arg<'py>(dt: &Bound<'py, PyAny>, n: usize) -> PyResult<DtArg<'py>> {
+    if let Ok(x) = dt.extract::<f64>() {
+        return Ok(DtArg::Constant(x));
+    }
+    let a = float_array(dt, "dt")?;
+    if a.shape() != [n] {
+        return Err(value_error(
+            "dt",
+            format!(
+                "expected a float or shape ({n},) (the length of gyr), got shape {:?}",
+                a.shape()
+            ),
+        ));
+    }
+    Ok(DtArg::Each(a))
+}
+
+impl Core {
+    fn update(
+        &mut self,
+        gyr: &Bound<'_, PyAny>,
+        acc: &Bound<'_, PyAny>,
+        mag: Option<&Bound<'_, PyAny>>,
+        dt: f64,
+    ) -> PyResult<()> {
+        let one = |obj: &Bound<'_, PyAny>, name: &str| -> PyResult<[f64; 3]> {
+            let a = float_array(obj, name)?;
+            if a.shape() != [3] {
+                return Err(value_error(
+                    name,
+                    format!("expected shape (3,), got {:?}", a.shape()),
+                ));
+            }
+            let d = data(&a, name)?;
+            Ok([d[0], d[1], d[2]])
+        };
+        let s = Sample {
+            gyr: one(gyr, "gyr")?,
+            acc: one(acc, "acc")?,
+            mag: mag.map(|m| one(m, "mag")).transpose()?,
+            dt,
+        };
+        self.engine.update(&s).map_err(err)
+    }
+
+    fn update_batch<'py>(
+        &mut self,
+        py: Python<'py>,
+        gyr: &Bound<'py, PyAny>,
+        acc: &Bound<'py, PyAny>,
+        mag: Option<&Bound<'py, PyAny>>,
+        dt: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (g, n) = rows(gyr, "gyr", 3, None, false)?;
+        let (a, _) = rows(acc, "acc", 3, Some((n, "gyr")), false)?;
+        let m = mag
+            .map(|m| rows(m, "mag", 3, Some((n, "gyr")), false))
+            .transpose()?;
+        let d = dt_arg(dt, n)?;
+        let inp_g = data(&g, "gyr")?;
+        let inp_a = data(&a, "acc")?;
+        let inp_m = match &m {
+            Some((m, _)) => Some(data(m, "mag")?),
+            None => None,
+        };
+        let steps = match &d {
+            DtArg::Constant(x) => Steps::Constant(*x),
+            DtArg::Each(arr) => Steps::Each(data(arr, "dt")?),
+        };
+        let inp = BatchIn {
+            gyr: inp_g,
+            acc: inp_a,
+            mag: inp_m,
+            dt: steps,
+        };
+        let mut q = vec![0.0; 4 * n];
+        let mut b = vec![0.0; 3 * n];
+        let mut rest = vec![false; n];
+        let mut dist = vec![false; n];
+        let mut rej = vec![false; n];
+        let engine = &mut self.engine;
+        py.allow_threads(|| {
+            let mut out = BatchOut {
+                quaternion: &mut q,
+                bias: &mut b,
+                rest: &mut rest,
+                mag_disturbed: &mut dist,
+                rejected: &mut rej,
+            };
+            engine.update_batch(&inp, &mut out)
+        });
+        let dict = PyDict::new(py);
+        dict.set_item("quaternion", array(py, q, &[n, 4])?)?;
+        dict.set_item("bias", array(py, b, &[n, 3])?)?;
+        dict.set_item("rest", bool_array(py, rest))?;
+        dict.set_item("mag_disturbed", bool_array(py, dist))?;
+        dict.set_item("rejected", bool_array(py, rej))?;
+        Ok(dict)
+    }
+
+    fn status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, v) in self.engine.status() {
+            match v {
+                StatusValue::Bool(b) => d.set_item(k, b)?,
+                StatusValue::Count(c) => d.set_item(k, c)?,
+            }
+        }
+        Ok(d)
+    }
+}
+
+/// The methods both classes share (a second `#[pymethods]` block: feature
+/// `multiple-pymethods`).
+macro_rules! common_methods {
+    ($ty:ident) => {
+        #[pymethods]
+        impl $ty {
+            /// One sample: `gyr` (rad/s), `acc` and `mag` (any unit; `mag=None` for a 6D update),
+            /// each a sequence of 3 numbers in the sensor frame, `dt` the step since the previous
+            /// sample (s). Raises AttitudeError (a ValueError) with the library's message when the
+            /// sample is rejected (NaN/infinite or out-of-range values, `dt <= 0` or above
+            /// `max_dt`); the state is then unchanged. ValueError for a wrong shape or dtype.
+            #[pyo3(signature = (gyr, acc, mag=None, *, dt))]
+            fn update(
+                &mut self,
+                gyr: &Bound<'_, PyAny>,
+                acc: &Bound<'_, PyAny>,
+                mag: Option<&Bound<'_, PyAny>>,
+                dt: f64,
+            ) -> PyResult<()> {
+                self.core.update(gyr, acc, mag, dt)
+            }
+
+            /// Every sample of arrays `gyr`, `acc` (and `mag`, or None for 6D), shape (N, 3),
+            /// float64 or float32, any strides; `dt` a float or shape (N,). The loop runs in Rust
+            /// with the GIL released, and the result is bit-identical to calling `update` per
+            /// sample (and to the Rust replay tool).
+            ///
+            /// Returns a dict of arrays: "quaternion" (N, 4) and "bias" (N, 3), the estimate
+            /// after each sample; "rest", "mag_disturbed" and "rejected" (N,) bool. A rejected
+            /// sample never raises: it is flagged, leaves the state unchanged and gets the
+            /// current estimate. ValueError (naming the argument) for a wrong shape, dtype or
+            /// length.
+            #[pyo3(signature = (gyr, acc, mag=None, *, dt))]
+            fn update_batch<'py>(
+                &mut self,
+                py: Python<'py>,
+                gyr: &Bound<'py, PyAny>,
+                acc: &Bound<'py, PyAny>,
+                mag: Option<&Bound<'py, PyAny>>,
+                dt: &Bound<'py, PyAny>,
+            ) -> PyResult<Bound<'py, PyDict>> {
+                self.core.update_batch(py, gyr, acc, mag, dt)
+            }
+
+            /// The orientation quaternion [w, x, y, z] (w >= 0), float64, shape (4,): sensor ->
+            /// NED (frame="ned") or sensor -> ENU (frame="enu", BROAD's q_ES).
+            #[getter]
+            fn quaternion<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                array(py, self.core.engine.quaternion().to_vec(), &[4])
+            }
+
+            /// Euler angles 3-2-1 [yaw, pitch, roll] in radians of the NED orientation, shape
+            /// (3,) (at gimbal lock yaw is 0).
+            #[getter]
+            fn euler<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                let e = self.core.engine.euler().map_err(err)?;
+                array(py, e.to_vec(), &[3])
+            }
+
+            /// The gyroscope bias estimate (rad/s, sensor frame), shape (3,).
+            #[getter]
+            fn bias<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                array(py, self.core.engine.bias().to_vec(), &[3])
+            }
+
+            /// The status of the last accepted update, as a dict.
+            #[getter]
+            fn status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                self.core.status(py)
+            }
+
+            /// The scalar type: 'f32', 'f64', 'i8f24' or 'i16f48'.
+            #[getter]
+            fn scalar(&self) -> &'static str {
+                self.core.scalar.name()
+            }
+
+            /// The output frame: 'ned' or 'enu'.
+            #[getter]
+            fn frame(&self) -> &'static str {
+                match self.core.frame {
+                    Frame::Ned => "ned",
+                    Frame::Enu => "enu",
+                }
+            }
+
+            /// Back to the initial state (same configuration).
+            fn reset(&mut self) {
+                self.core.engine.reset();
+            }
+        }
+    };
+}
+
+/// The accurate estimator (gyroscope bias, rest detection, acceleration and magnetic
+/// disturbance rejection), running in the scalar type `scalar` ('f32', 'f64', 'i8f24' or
+/// 'i16f48'). The quaternions are sensor -> NED (frame='ned') or sensor -> ENU (frame='enu',
+/// BROAD's convention).
+///
+/// Configuration keywords: the fields of the Rust `AhrsConfig`, in SI units, with its defaults
+/// (gravity=9.81, tau_acc=3.0, tau_mag=9.0, mag_min_rate=pi/2, rest_th_gyr=2 deg/s,
+/// rest_th_acc=0.5/9.81, rest_filter_tau=0.5, rest_min_time=1.5, tau_bias_rest=3.0,
+/// tau_bias_motion=60.0, bias_clip=2 deg/s, mag_norm_th=0.1, mag_dip_th=10 deg,
+/// tau_mag_ref=20.0, mag_min_undisturbed_time=0.5, mag_new_time=20.0, mag_new_first_time=5.0,
+/// mag_new_min_gyr=20 deg/s, mag_max_rejection_time=60.0, mag_rejection_factor=2.0,
+/// mag_field=None, correction_interval=0.04), and max_dt=1.0: a step longer than this (s) is
+/// rejected (the Rust replay's gap rule). The `config` property lists the values in force.
+///
+/// An unknown keyword raises TypeError; a value the library refuses raises AttitudeError.
+#[pyclass(name = "Ahrs", module = "attitude")]
+pub struct PyAhrs {
+    core: Core,
+    spec: AhrsSpec,
+}
+
+#[pymethods]
+impl PyAhrs {
+    #[new]
+    #[pyo3(signature = (scalar="f64", frame="ned", **config))]
+    fn new(scalar: &str, frame: &str, config: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let (scalar, frame) = (parse_scalar(scalar)?, parse_frame(frame)?);
+        let mut spec = AhrsSpec::default();
+        if let Some(c) = config {
+            for (k, v) in c.iter() {
+                let name: String = k.extract()?;
+                let val = to_value(&name, &v)?;
+                spec.set(&name, &val)
+                    .map_err(|e| config_error(e, AHRS_KEYWORDS))?;
+            }
+        }
+        let engine = new_ahrs(scalar, &spec, frame).map_err(err)?;
+        Ok(PyAhrs {
+            core: Core {
+                engine,
+                scalar,
+                frame,
+            },
+            spec,
+        })
+    }
+
+    /// The configuration in force, as a dict of the constructor's keywords.
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for k in AHRS_KEYWORDS {
+            if let Some(v) = self.spec.get(k) {
+                d.set_item(*k, from_value(py, &v)?)?;
+            }
+        }
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "attitude.Ahrs(scalar={:?}, frame={:?})",
+            self.core.scalar.name(),
+            match self.core.frame {
+                Frame::Ned => "ned",
+                Frame::Enu => "enu",
+            }
+        )
+    }
+}
+
+common_methods!(PyAhrs);
+
+/// Mahony's explicit complementary filter as the UCSC ECE 167 course writes it (exponential
+/// integrator), in the scalar type `scalar`. preset='default' is for a real IMU (specific
+/// force, dip from the data, TRIAD start); preset='course' reproduces the course lab.
+///
+/// Configuration keywords (the fields of the Rust `Config`, overriding the preset): kp_acc,
+/// ki_acc, kp_mag, ki_mag (gains, 1/s and 1/s^2), acc_reference, mag_reference (3-vectors in
+/// NED), misalignment, initial_dcm (3x3), initial_bias (3-vector, rad/s), triad_init (bool),
+/// triad_anchor ('first' = accelerometer, or 'second'), estimate_dip (bool), max_dt (s),
+/// renorm_every (int, 0 = never), renorm_method ('premerlani_bizard' or 'orthogonal'). The
+/// "rest" and "mag_disturbed" flags of update_batch are always False for this filter.
+#[pyclass(name = "ComplementaryFilter", module = "attitude")]
+pub struct PyComplementary {
+    core: Core,
+    spec: CfSpec,
+}
+
+#[pymethods]
+impl PyComplementary {
+    #[new]
+    #[pyo3(signature = (scalar="f64", frame="ned", preset="default", **config))]
+    fn new(
+        scalar: &str,
+        frame: &str,
+        preset: &str,
+        config: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let (scalar, frame) = (parse_scalar(scalar)?, parse_frame(frame)?);
+        let mut spec = CfSpec {
+            course: match preset {
+                "default" => false,
+                "course" => true,
+                _ => {
+                    return Err(value_error(
+                        "preset",
+                        format!("expected 'default' or 'course', got {preset:?}"),
+                    ))
+                }
+            },
+            overrides: Vec::new(),
+        };
+        if let Some(c) = config {
+            for (k, v) in c.iter() {
+                let name: String = k.extract()?;
+                let val = to_value(&name, &v)?;
+                spec.set(&name, &val)
+                    .map_err(|e| config_error(e, CF_KEYWORDS))?;
+            }
+        }
+        let engine = new_complementary(scalar, &spec, frame).map_err(err)?;
+        Ok(PyComplementary {
+            core: Core {
+                engine,
+                scalar,
+                frame,
+            },
+            spec,
+        })
+    }
+
+    /// The configuration in force (in float64), as a dict of the constructor's keywords.
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, v) in self.spec.values().map_err(err)? {
+            d.set_item(k, from_value(py, &v)?)?;
+        }
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "attitude.ComplementaryFilter(scalar={:?}, frame={:?}, preset={:?})",
+            self.core.scalar.name(),
+            match self.core.frame {
+                Frame::Ned => "ned",
+                Frame::Enu => "enu",
+            },
+            if self.spec.course { "course" } else { "default" }
+        )
+    }
+}
+
+common_methods!(PyComplementary);

@@ -1,0 +1,808 @@
+//! The only file that calls the estimators ([`Ahrs`], [`ComplementaryFilter`]) and names their
+//! configuration fields. The Python classes see them through [`Engine`], a small object-safe
+//! trait over the scalar type, so a change of the Rust estimator API (a shared `Estimator`
+//! trait, a batch entry point, per-sensor validity, a `max_dt` field in the configuration) is
+//! a change of this file only.
+//!
+//! Every sample goes through exactly what the Rust replay tool (`examples/replay/replay_core.rs`)
+//! does with one row, so that a batch is bit-identical to the replay:
+//! 1. `dt` NaN or `≤ 0` → [`Error::InvalidTimeStep`];
+//! 2. each reading and `dt` converted from `f64` by [`Real::try_from_f64`] (no unit scaling; a
+//!    NaN, an infinity or a value outside a fixed-point range → [`Error::NonFinite`], the whole
+//!    sample is rejected, a bad magnetometer included);
+//! 3. [`Ahrs`]: a `dt` (in the scalar type, back in `f64`) above `max_dt` →
+//!    [`Error::InvalidTimeStep`] (the replay's gap rule; the complementary filter applies its own
+//!    [`Config::max_dt`]); then `update` (9D) or `update_6d`;
+//! 4. the output quaternion is the estimator's (`w ≥ 0`) converted to `f64`, and in the ENU frame
+//!    `q_EN ⊗ q` computed in `f64` by the replay's formula ([`enu`]).
+//!
+//! A rejected sample leaves the state untouched and keeps the previous estimate and flags.
+
+use attitude::ahrs::{Ahrs, AhrsConfig};
+use attitude::filter::{ComplementaryFilter, Config};
+use attitude::integrate::{Exponential, RenormMethod, RenormPolicy};
+use attitude::so3::{Euler, Matrix3, Vector3};
+use attitude::wahba::Anchor;
+use attitude::{Error, Real};
+
+/// The scalar types the Python package exposes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScalarKind {
+    /// `f32`.
+    F32,
+    /// `f64`.
+    F64,
+    /// Q8.24 fixed point (32 bits).
+    I8F24,
+    /// Q16.48 fixed point (64 bits).
+    I16F48,
+}
+
+impl ScalarKind {
+    /// Parses `"f32" | "f64" | "i8f24" | "i16f48"` (case-insensitive).
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s.to_ascii_lowercase().as_str() {
+            "f32" => ScalarKind::F32,
+            "f64" => ScalarKind::F64,
+            "i8f24" => ScalarKind::I8F24,
+            "i16f48" => ScalarKind::I16F48,
+            _ => return None,
+        })
+    }
+
+    /// The name [`ScalarKind::parse`] accepts.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScalarKind::F32 => "f32",
+            ScalarKind::F64 => "f64",
+            ScalarKind::I8F24 => "i8f24",
+            ScalarKind::I16F48 => "i16f48",
+        }
+    }
+}
+
+/// Runs `$body` with the type alias `$t` bound to the scalar type of `$kind`.
+#[macro_export]
+macro_rules! with_scalar {
+    ($kind:expr, $t:ident => $body:expr) => {
+        match $kind {
+            $crate::estimator::ScalarKind::F32 => {
+                type $t = f32;
+                $body
+            }
+            $crate::estimator::ScalarKind::F64 => {
+                type $t = f64;
+                $body
+            }
+            $crate::estimator::ScalarKind::I8F24 => {
+                type $t = attitude::scalar::I8F24;
+                $body
+            }
+            $crate::estimator::ScalarKind::I16F48 => {
+                type $t = attitude::scalar::I16F48;
+                $body
+            }
+        }
+    };
+}
+
+/// The frame of the output quaternion.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Frame {
+    /// Sensor → NED (the crate's quaternion).
+    Ned,
+    /// Sensor → ENU, `q_ES = q_EN ⊗ q_NS` (BROAD's convention).
+    Enu,
+}
+
+impl Frame {
+    /// Parses `"ned" | "enu"` (case-insensitive).
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "ned" => Some(Frame::Ned),
+            "enu" => Some(Frame::Enu),
+            _ => None,
+        }
+    }
+}
+
+/// A configuration value as given from Python.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    /// `None`.
+    None,
+    /// A boolean.
+    Bool(bool),
+    /// A number (integers arrive as floats too).
+    Float(f64),
+    /// A 3-vector.
+    Vec3([f64; 3]),
+    /// A 3×3 matrix, row-major.
+    Mat3([[f64; 3]; 3]),
+    /// A string.
+    Str(String),
+}
+
+/// Why a configuration keyword was refused.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ConfigError {
+    /// No such keyword.
+    Unknown(String),
+    /// The keyword exists, the value has the wrong type or shape (the message says what it needs).
+    BadValue(String, &'static str),
+}
+
+/// The longest accepted step of [`Ahrs`] in the replay (`Config::default().max_dt`, s).
+pub const AHRS_DEFAULT_MAX_DT: f64 = 1.0;
+
+/// The keywords of `attitude.Ahrs` (the fields of [`AhrsConfig`], then `max_dt`).
+pub const AHRS_KEYWORDS: &[&str] = &[
+    "gravity",
+    "tau_acc",
+    "tau_mag",
+    "mag_min_rate",
+    "rest_th_gyr",
+    "rest_th_acc",
+    "rest_filter_tau",
+    "rest_min_time",
+    "tau_bias_rest",
+    "tau_bias_motion",
+    "bias_clip",
+    "mag_norm_th",
+    "mag_dip_th",
+    "tau_mag_ref",
+    "mag_min_undisturbed_time",
+    "mag_new_time",
+    "mag_new_first_time",
+    "mag_new_min_gyr",
+    "mag_max_rejection_time",
+    "mag_rejection_factor",
+    "mag_field",
+    "correction_interval",
+    "max_dt",
+];
+
+/// The configuration of an `attitude.Ahrs`: [`AhrsConfig`] and the gap rule.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AhrsSpec {
+    /// The estimator's configuration.
+    pub config: AhrsConfig,
+    /// A step longer than this (s) is rejected, not integrated.
+    pub max_dt: f64,
+}
+
+impl Default for AhrsSpec {
+    fn default() -> Self {
+        AhrsSpec {
+            config: AhrsConfig::default(),
+            max_dt: AHRS_DEFAULT_MAX_DT,
+        }
+    }
+}
+
+impl AhrsSpec {
+    /// Sets keyword `name` to `v`.
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an unknown keyword or a value of the wrong kind.
+    pub fn set(&mut self, name: &str, v: &Value) -> Result<(), ConfigError> {
+        let c = &mut self.config;
+        let slot: &mut f64 = match name {
+            "gravity" => &mut c.gravity,
+            "tau_acc" => &mut c.tau_acc,
+            "tau_mag" => &mut c.tau_mag,
+            "mag_min_rate" => &mut c.mag_min_rate,
+            "rest_th_gyr" => &mut c.rest_th_gyr,
+            "rest_th_acc" => &mut c.rest_th_acc,
+            "rest_filter_tau" => &mut c.rest_filter_tau,
+            "rest_min_time" => &mut c.rest_min_time,
+            "tau_bias_rest" => &mut c.tau_bias_rest,
+            "tau_bias_motion" => &mut c.tau_bias_motion,
+            "bias_clip" => &mut c.bias_clip,
+            "mag_norm_th" => &mut c.mag_norm_th,
+            "mag_dip_th" => &mut c.mag_dip_th,
+            "tau_mag_ref" => &mut c.tau_mag_ref,
+            "mag_min_undisturbed_time" => &mut c.mag_min_undisturbed_time,
+            "mag_new_time" => &mut c.mag_new_time,
+            "mag_new_first_time" => &mut c.mag_new_first_time,
+            "mag_new_min_gyr" => &mut c.mag_new_min_gyr,
+            "mag_max_rejection_time" => &mut c.mag_max_rejection_time,
+            "mag_rejection_factor" => &mut c.mag_rejection_factor,
+            "correction_interval" => &mut c.correction_interval,
+            "max_dt" => &mut self.max_dt,
+            "mag_field" => {
+                c.mag_field = match v {
+                    Value::None => None,
+                    Value::Vec3(f) => Some(*f),
+                    _ => {
+                        return Err(ConfigError::BadValue(
+                            name.into(),
+                            "None or a sequence of 3 numbers",
+                        ))
+                    }
+                };
+                return Ok(());
+            }
+            _ => return Err(ConfigError::Unknown(name.into())),
+        };
+        match v {
+            Value::Float(x) => {
+                *slot = *x;
+                Ok(())
+            }
+            _ => Err(ConfigError::BadValue(name.into(), "a number")),
+        }
+    }
+
+    /// The value of keyword `name` (for `repr` and the `config` property).
+    pub fn get(&self, name: &str) -> Option<Value> {
+        let c = &self.config;
+        Some(Value::Float(match name {
+            "gravity" => c.gravity,
+            "tau_acc" => c.tau_acc,
+            "tau_mag" => c.tau_mag,
+            "mag_min_rate" => c.mag_min_rate,
+            "rest_th_gyr" => c.rest_th_gyr,
+            "rest_th_acc" => c.rest_th_acc,
+            "rest_filter_tau" => c.rest_filter_tau,
+            "rest_min_time" => c.rest_min_time,
+            "tau_bias_rest" => c.tau_bias_rest,
+            "tau_bias_motion" => c.tau_bias_motion,
+            "bias_clip" => c.bias_clip,
+            "mag_norm_th" => c.mag_norm_th,
+            "mag_dip_th" => c.mag_dip_th,
+            "tau_mag_ref" => c.tau_mag_ref,
+            "mag_min_undisturbed_time" => c.mag_min_undisturbed_time,
+            "mag_new_time" => c.mag_new_time,
+            "mag_new_first_time" => c.mag_new_first_time,
+            "mag_new_min_gyr" => c.mag_new_min_gyr,
+            "mag_max_rejection_time" => c.mag_max_rejection_time,
+            "mag_rejection_factor" => c.mag_rejection_factor,
+            "correction_interval" => c.correction_interval,
+            "max_dt" => self.max_dt,
+            "mag_field" => return Some(c.mag_field.map_or(Value::None, Value::Vec3)),
+            _ => return None,
+        }))
+    }
+}
+
+/// The keywords of `attitude.ComplementaryFilter` (the fields of [`Config`]; the
+/// renormalisation policy as `renorm_every` and `renorm_method`).
+pub const CF_KEYWORDS: &[&str] = &[
+    "kp_acc",
+    "ki_acc",
+    "kp_mag",
+    "ki_mag",
+    "acc_reference",
+    "mag_reference",
+    "misalignment",
+    "initial_dcm",
+    "initial_bias",
+    "triad_init",
+    "triad_anchor",
+    "estimate_dip",
+    "max_dt",
+    "renorm_every",
+    "renorm_method",
+];
+
+/// The configuration of an `attitude.ComplementaryFilter`: a preset and keyword overrides,
+/// applied in the scalar type when the filter is built (so defaults are bit-identical to
+/// [`Config::default`] / [`Config::course`] in that type).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct CfSpec {
+    /// `Config::course()` instead of `Config::default()`.
+    pub course: bool,
+    /// Keyword overrides, validated by [`CfSpec::set`].
+    pub overrides: Vec<(String, Value)>,
+}
+
+impl CfSpec {
+    /// Records keyword `name = v` after checking its kind.
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an unknown keyword or a value of the wrong kind.
+    pub fn set(&mut self, name: &str, v: &Value) -> Result<(), ConfigError> {
+        let bad = |what| Err(ConfigError::BadValue(name.into(), what));
+        match (name, v) {
+            ("kp_acc" | "ki_acc" | "kp_mag" | "ki_mag" | "max_dt", Value::Float(_)) => {}
+            ("kp_acc" | "ki_acc" | "kp_mag" | "ki_mag" | "max_dt", _) => return bad("a number"),
+            ("acc_reference" | "mag_reference" | "initial_bias", Value::Vec3(_)) => {}
+            ("acc_reference" | "mag_reference" | "initial_bias", _) => {
+                return bad("a sequence of 3 numbers")
+            }
+            ("misalignment" | "initial_dcm", Value::Mat3(_)) => {}
+            ("misalignment" | "initial_dcm", _) => return bad("a 3x3 array"),
+            ("triad_init" | "estimate_dip", Value::Bool(_)) => {}
+            ("triad_init" | "estimate_dip", _) => return bad("a bool"),
+            ("triad_anchor", Value::Str(s)) if s == "first" || s == "second" => {}
+            ("triad_anchor", _) => return bad("'first' (accelerometer) or 'second'"),
+            ("renorm_every", Value::Float(x)) if *x >= 0.0 && x.fract() == 0.0 && *x < 4e9 => {}
+            ("renorm_every", _) => return bad("a non-negative integer (0: never)"),
+            ("renorm_method", Value::Str(s)) if s == "premerlani_bizard" || s == "orthogonal" => {}
+            ("renorm_method", _) => return bad("'premerlani_bizard' or 'orthogonal'"),
+            _ => return Err(ConfigError::Unknown(name.into())),
+        }
+        self.overrides.retain(|(n, _)| n != name);
+        self.overrides.push((name.into(), v.clone()));
+        Ok(())
+    }
+
+    fn build<T: Real>(&self) -> Result<Config<T>, Error> {
+        let mut c = if self.course {
+            Config::<T>::course()
+        } else {
+            Config::<T>::default()
+        };
+        let t = |x: f64| T::try_from_f64(x).ok_or(Error::InvalidConfig);
+        let v3 = |v: &[f64; 3]| Ok::<_, Error>(Vector3::new(t(v[0])?, t(v[1])?, t(v[2])?));
+        let m3 = |m: &[[f64; 3]; 3]| {
+            let mut r = Matrix3::<T>::zeros();
+            for (i, row) in m.iter().enumerate() {
+                for (j, x) in row.iter().enumerate() {
+                    r[(i, j)] = t(*x)?;
+                }
+            }
+            Ok::<_, Error>(r)
+        };
+        for (name, v) in &self.overrides {
+            match (name.as_str(), v) {
+                ("kp_acc", Value::Float(x)) => c.kp_acc = t(*x)?,
+                ("ki_acc", Value::Float(x)) => c.ki_acc = t(*x)?,
+                ("kp_mag", Value::Float(x)) => c.kp_mag = t(*x)?,
+                ("ki_mag", Value::Float(x)) => c.ki_mag = t(*x)?,
+                ("max_dt", Value::Float(x)) => c.max_dt = t(*x)?,
+                ("acc_reference", Value::Vec3(x)) => c.acc_reference = v3(x)?,
+                ("mag_reference", Value::Vec3(x)) => c.mag_reference = v3(x)?,
+                ("initial_bias", Value::Vec3(x)) => c.initial_bias = v3(x)?,
+                ("misalignment", Value::Mat3(m)) => c.misalignment = m3(m)?,
+                ("initial_dcm", Value::Mat3(m)) => c.initial_dcm = m3(m)?,
+                ("triad_init", Value::Bool(b)) => c.triad_init = *b,
+                ("estimate_dip", Value::Bool(b)) => c.estimate_dip = *b,
+                ("triad_anchor", Value::Str(s)) => {
+                    c.triad_anchor = if s == "second" {
+                        Anchor::Second
+                    } else {
+                        Anchor::First
+                    }
+                }
+                ("renorm_every", Value::Float(x)) => c.renorm.every = *x as u32,
+                ("renorm_method", Value::Str(s)) => {
+                    c.renorm.method = if s == "orthogonal" {
+                        RenormMethod::Orthogonal
+                    } else {
+                        RenormMethod::PremerlaniBizard
+                    }
+                }
+                // `set` admits nothing else
+                _ => return Err(Error::InvalidConfig),
+            }
+        }
+        Ok(c)
+    }
+
+    /// The effective configuration in `f64` (for the `config` property), keyword by keyword.
+    ///
+    /// # Errors
+    /// As building the filter in `f64` ([`Error::InvalidConfig`]).
+    pub fn values(&self) -> Result<Vec<(&'static str, Value)>, Error> {
+        let c = self.build::<f64>()?;
+        let v3 = |v: &Vector3<f64>| Value::Vec3([v.x, v.y, v.z]);
+        let m3 = |m: &Matrix3<f64>| Value::Mat3([0, 1, 2].map(|i| [0, 1, 2].map(|j| m[(i, j)])));
+        let RenormPolicy { every, method } = c.renorm;
+        Ok(vec![
+            ("kp_acc", Value::Float(c.kp_acc)),
+            ("ki_acc", Value::Float(c.ki_acc)),
+            ("kp_mag", Value::Float(c.kp_mag)),
+            ("ki_mag", Value::Float(c.ki_mag)),
+            ("acc_reference", v3(&c.acc_reference)),
+            ("mag_reference", v3(&c.mag_reference)),
+            ("misalignment", m3(&c.misalignment)),
+            ("initial_dcm", m3(&c.initial_dcm)),
+            ("initial_bias", v3(&c.initial_bias)),
+            ("triad_init", Value::Bool(c.triad_init)),
+            (
+                "triad_anchor",
+                Value::Str(match c.triad_anchor {
+                    Anchor::First => "first".into(),
+                    Anchor::Second => "second".into(),
+                }),
+            ),
+            ("estimate_dip", Value::Bool(c.estimate_dip)),
+            ("max_dt", Value::Float(c.max_dt)),
+            ("renorm_every", Value::Float(f64::from(every))),
+            (
+                "renorm_method",
+                Value::Str(match method {
+                    RenormMethod::PremerlaniBizard => "premerlani_bizard".into(),
+                    RenormMethod::Orthogonal => "orthogonal".into(),
+                }),
+            ),
+        ])
+    }
+}
+
+/// One sample as given (f64; gyroscope in rad/s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Gyroscope (rad/s).
+    pub gyr: [f64; 3],
+    /// Accelerometer.
+    pub acc: [f64; 3],
+    /// Magnetometer (`None`: a 6D update).
+    pub mag: Option<[f64; 3]>,
+    /// Step since the previous sample (s).
+    pub dt: f64,
+}
+
+/// The time steps of a batch.
+#[derive(Clone, Copy, Debug)]
+pub enum Steps<'a> {
+    /// The same step for every sample.
+    Constant(f64),
+    /// One step per sample.
+    Each(&'a [f64]),
+}
+
+/// The inputs of a batch: flat row-major `(N, 3)` slices (length `3N`).
+#[derive(Clone, Copy, Debug)]
+pub struct BatchIn<'a> {
+    /// Gyroscope, `3N`.
+    pub gyr: &'a [f64],
+    /// Accelerometer, `3N`.
+    pub acc: &'a [f64],
+    /// Magnetometer, `3N`, or `None` (6D).
+    pub mag: Option<&'a [f64]>,
+    /// Steps.
+    pub dt: Steps<'a>,
+}
+
+/// The outputs of a batch (flat row-major, filled for every sample).
+#[derive(Debug)]
+pub struct BatchOut<'a> {
+    /// Quaternions, `4N`.
+    pub quaternion: &'a mut [f64],
+    /// Bias estimates, `3N`.
+    pub bias: &'a mut [f64],
+    /// Rest detected, `N`.
+    pub rest: &'a mut [bool],
+    /// Magnetometer judged disturbed, `N`.
+    pub mag_disturbed: &'a mut [bool],
+    /// The sample was rejected (state untouched), `N`.
+    pub rejected: &'a mut [bool],
+}
+
+/// A status value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StatusValue {
+    /// A flag.
+    Bool(bool),
+    /// A count.
+    Count(u64),
+}
+
+/// What the Python classes need of an estimator, whatever its scalar type.
+pub trait Engine: Send + Sync {
+    /// One sample (the replay's per-row rules, see the module docs).
+    ///
+    /// # Errors
+    /// The estimator's [`Error`], or the conversion's; the state is untouched then.
+    fn update(&mut self, s: &Sample) -> Result<(), Error>;
+    /// Every sample of `inp` in order; `out` gets the estimate after each one. Never fails:
+    /// rejected samples are flagged. Returns the number of rejected samples.
+    fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut<'_>) -> usize;
+    /// The orientation quaternion `[w, x, y, z]`, `w ≥ 0`, in the engine's frame.
+    fn quaternion(&self) -> [f64; 4];
+    /// Euler angles 3-2-1 `[yaw, pitch, roll]` (rad) of the NED orientation.
+    ///
+    /// # Errors
+    /// As [`Euler::from_dcm`].
+    fn euler(&self) -> Result<[f64; 3], Error>;
+    /// Gyroscope bias estimate (rad/s).
+    fn bias(&self) -> [f64; 3];
+    /// The status of the last accepted update.
+    fn status(&self) -> Vec<(&'static str, StatusValue)>;
+    /// Back to the initial state.
+    fn reset(&mut self);
+}
+
+/// An estimator in scalar type `T`: the per-sample calls and the readouts.
+trait Kernel: Send + Sync {
+    type T: Real;
+    fn step(&mut self, g: [Self::T; 3], a: [Self::T; 3], m: Option<[Self::T; 3]>, dt: Self::T)
+        -> Result<(), Error>;
+    fn quat(&self) -> [f64; 4];
+    fn bias3(&self) -> [f64; 3];
+    /// `(rest, mag_disturbed)` of the last accepted update.
+    fn flags(&self) -> (bool, bool);
+    fn euler3(&self) -> Result<[f64; 3], Error>;
+    fn status_list(&self) -> Vec<(&'static str, StatusValue)>;
+    fn reset_state(&mut self);
+}
+
+struct AhrsKernel<T: Real> {
+    f: Ahrs<T>,
+    max_dt: f64,
+}
+
+impl<T: Real + Send + Sync> Kernel for AhrsKernel<T> {
+    type T = T;
+    #[inline(always)]
+    fn step(&mut self, g: [T; 3], a: [T; 3], m: Option<[T; 3]>, dt: T) -> Result<(), Error> {
+        // the replay's gap rule (the complementary filter has its own)
+        if dt.to_f64() > self.max_dt {
+            return Err(Error::InvalidTimeStep);
+        }
+        match m {
+            Some(m) => self.f.update(g, a, m, dt),
+            None => self.f.update_6d(g, a, dt),
+        }
+        .map(|_| ())
+    }
+    #[inline(always)]
+    fn quat(&self) -> [f64; 4] {
+        self.f.quaternion().to_array().map(|c| c.to_f64())
+    }
+    #[inline(always)]
+    fn bias3(&self) -> [f64; 3] {
+        self.f.bias().map(|c| c.to_f64())
+    }
+    #[inline(always)]
+    fn flags(&self) -> (bool, bool) {
+        let s = self.f.status();
+        (s.rest, s.mag_disturbed)
+    }
+    fn euler3(&self) -> Result<[f64; 3], Error> {
+        let e = Euler::from_dcm(&self.f.dcm())?;
+        Ok([e.yaw.to_f64(), e.pitch.to_f64(), e.roll.to_f64()])
+    }
+    fn status_list(&self) -> Vec<(&'static str, StatusValue)> {
+        let s = self.f.status();
+        vec![
+            ("corrected", StatusValue::Bool(s.corrected)),
+            ("rest", StatusValue::Bool(s.rest)),
+            ("mag_disturbed", StatusValue::Bool(s.mag_disturbed)),
+            ("mag_used", StatusValue::Bool(s.mag_used)),
+            ("mag_reference", StatusValue::Bool(s.mag_reference)),
+        ]
+    }
+    fn reset_state(&mut self) {
+        self.f.reset();
+    }
+}
+
+struct CfKernel<T: Real> {
+    f: ComplementaryFilter<T, Exponential>,
+}
+
+fn vec3<T: Real>(v: [T; 3]) -> Vector3<T> {
+    Vector3::new(v[0], v[1], v[2])
+}
+
+impl<T: Real + Send + Sync> Kernel for CfKernel<T> {
+    type T = T;
+    #[inline(always)]
+    fn step(&mut self, g: [T; 3], a: [T; 3], m: Option<[T; 3]>, dt: T) -> Result<(), Error> {
+        self.f.update(vec3(g), vec3(a), m.map(vec3), dt).map(|_| ())
+    }
+    #[inline(always)]
+    fn quat(&self) -> [f64; 4] {
+        self.f.quaternion().to_array().map(|c| c.to_f64())
+    }
+    #[inline(always)]
+    fn bias3(&self) -> [f64; 3] {
+        let b = self.f.bias();
+        [b.x.to_f64(), b.y.to_f64(), b.z.to_f64()]
+    }
+    #[inline(always)]
+    fn flags(&self) -> (bool, bool) {
+        (false, false)
+    }
+    fn euler3(&self) -> Result<[f64; 3], Error> {
+        let e = self.f.euler();
+        Ok([e.yaw.to_f64(), e.pitch.to_f64(), e.roll.to_f64()])
+    }
+    fn status_list(&self) -> Vec<(&'static str, StatusValue)> {
+        vec![
+            ("initialised", StatusValue::Bool(self.f.is_initialised())),
+            ("steps", StatusValue::Count(self.f.steps())),
+        ]
+    }
+    fn reset_state(&mut self) {
+        self.f.reset();
+    }
+}
+
+/// `q_ES = q_EN ⊗ q_NS`, `q_EN = [0, 1/√2, 1/√2, 0]`, `w ≥ 0`, in `f64`: the replay's `enu`,
+/// operation for operation (its general Hamilton product), so the bits agree.
+#[inline(always)]
+pub fn enu(q: [f64; 4]) -> [f64; 4] {
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let a = [0.0, h, h, 0.0];
+    let b = q;
+    let e = [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ];
+    if e[0] < 0.0 {
+        e.map(|c| -c)
+    } else {
+        e
+    }
+}
+
+#[inline(always)]
+fn to_t<T: Real>(v: [f64; 3]) -> Option<[T; 3]> {
+    Some([
+        T::try_from_f64(v[0])?,
+        T::try_from_f64(v[1])?,
+        T::try_from_f64(v[2])?,
+    ])
+}
+
+struct Wrapped<K> {
+    k: K,
+    frame: Frame,
+}
+
+impl<K: Kernel> Wrapped<K> {
+    /// The replay's handling of one row (see the module docs).
+    #[inline(always)]
+    fn one(&mut self, gyr: [f64; 3], acc: [f64; 3], mag: Option<[f64; 3]>, dt: f64) -> Result<(), Error> {
+        if dt.is_nan() || dt <= 0.0 {
+            return Err(Error::InvalidTimeStep);
+        }
+        match (
+            to_t::<K::T>(gyr),
+            to_t::<K::T>(acc),
+            mag.map(to_t::<K::T>),
+            K::T::try_from_f64(dt),
+        ) {
+            (Some(g), Some(a), m, Some(dt_t)) if !matches!(m, Some(None)) => {
+                self.k.step(g, a, m.flatten(), dt_t)
+            }
+            _ => Err(Error::NonFinite),
+        }
+    }
+    #[inline(always)]
+    fn q_out(&self) -> [f64; 4] {
+        let q = self.k.quat();
+        match self.frame {
+            Frame::Ned => q,
+            Frame::Enu => enu(q),
+        }
+    }
+}
+
+#[inline(always)]
+fn row3(v: &[f64], i: usize) -> [f64; 3] {
+    [v[3 * i], v[3 * i + 1], v[3 * i + 2]]
+}
+
+impl<K: Kernel> Engine for Wrapped<K> {
+    fn update(&mut self, s: &Sample) -> Result<(), Error> {
+        self.one(s.gyr, s.acc, s.mag, s.dt)
+    }
+
+    fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut<'_>) -> usize {
+        let n = out.rejected.len();
+        let mut rejected = 0;
+        for i in 0..n {
+            let dt = match inp.dt {
+                Steps::Constant(d) => d,
+                Steps::Each(d) => d[i],
+            };
+            let mag = inp.mag.map(|m| row3(m, i));
+            let bad = self.one(row3(inp.gyr, i), row3(inp.acc, i), mag, dt).is_err();
+            rejected += usize::from(bad);
+            out.quaternion[4 * i..4 * i + 4].copy_from_slice(&self.q_out());
+            out.bias[3 * i..3 * i + 3].copy_from_slice(&self.k.bias3());
+            let (rest, dist) = self.k.flags();
+            out.rest[i] = rest;
+            out.mag_disturbed[i] = dist;
+            out.rejected[i] = bad;
+        }
+        rejected
+    }
+
+    fn quaternion(&self) -> [f64; 4] {
+        self.q_out()
+    }
+    fn euler(&self) -> Result<[f64; 3], Error> {
+        self.k.euler3()
+    }
+    fn bias(&self) -> [f64; 3] {
+        self.k.bias3()
+    }
+    fn status(&self) -> Vec<(&'static str, StatusValue)> {
+        self.k.status_list()
+    }
+    fn reset(&mut self) {
+        self.k.reset_state();
+    }
+}
+
+/// A new [`Ahrs`] in `scalar`.
+///
+/// # Errors
+/// [`Error::InvalidConfig`] as [`Ahrs::new`], or for a `max_dt` that is not positive.
+pub fn new_ahrs(scalar: ScalarKind, spec: &AhrsSpec, frame: Frame) -> Result<Box<dyn Engine>, Error> {
+    if !(spec.max_dt > 0.0) {
+        return Err(Error::InvalidConfig);
+    }
+    with_scalar!(scalar, T => {
+        let f = Ahrs::<T>::new(&spec.config)?;
+        Ok(Box::new(Wrapped { k: AhrsKernel { f, max_dt: spec.max_dt }, frame }) as Box<dyn Engine>)
+    })
+}
+
+/// A new [`ComplementaryFilter`] (exponential integrator) in `scalar`.
+///
+/// # Errors
+/// [`Error::InvalidConfig`] for a value the type cannot represent, and the errors of
+/// [`ComplementaryFilter::new`].
+pub fn new_complementary(
+    scalar: ScalarKind,
+    spec: &CfSpec,
+    frame: Frame,
+) -> Result<Box<dyn Engine>, Error> {
+    with_scalar!(scalar, T => {
+        let f = ComplementaryFilter::<T, Exponential>::new(spec.build::<T>()?)?;
+        Ok(Box::new(Wrapped { k: CfKernel { f }, frame }) as Box<dyn Engine>)
+    })
+}
+
+/// The Rust side of the overhead measurement: [`Ahrs`] 9D over samples already in `T`, the
+/// plainest batch loop a Rust user writes (`update` per sample, the quaternion read after
+/// each). Returns the seconds per sample of the fastest of `repeats` passes and the sum of the
+/// last pass's `w` (so the work cannot be optimised away).
+///
+/// # Errors
+/// [`Error::InvalidConfig`] from [`Ahrs::new`]; [`Error::NonFinite`] if a value does not
+/// convert.
+pub fn bench_native_ahrs(
+    scalar: ScalarKind,
+    gyr: &[f64],
+    acc: &[f64],
+    mag: &[f64],
+    dt: &[f64],
+    repeats: usize,
+) -> Result<(f64, f64), Error> {
+    fn run<T: Real>(
+        gyr: &[f64],
+        acc: &[f64],
+        mag: &[f64],
+        dt: &[f64],
+        repeats: usize,
+    ) -> Result<(f64, f64), Error> {
+        let n = dt.len();
+        let conv = |v: &[f64]| -> Result<Vec<[T; 3]>, Error> {
+            (0..n)
+                .map(|i| to_t::<T>(row3(v, i)).ok_or(Error::NonFinite))
+                .collect()
+        };
+        let (g, a, m) = (conv(gyr)?, conv(acc)?, conv(mag)?);
+        let d: Vec<T> = dt
+            .iter()
+            .map(|&x| T::try_from_f64(x).ok_or(Error::NonFinite))
+            .collect::<Result<_, _>>()?;
+        let mut out = vec![[0.0f64; 4]; n];
+        let mut best = f64::INFINITY;
+        let mut check = 0.0;
+        for _ in 0..repeats.max(1) {
+            let mut f = Ahrs::<T>::new(&AhrsConfig::default())?;
+            let t0 = std::time::Instant::now();
+            for i in 0..n {
+                let _ = f.update(g[i], a[i], m[i], d[i]);
+                out[i] = f.quaternion().to_array().map(|c| c.to_f64());
+            }
+            let s = t0.elapsed().as_secs_f64() / n.max(1) as f64;
+            best = best.min(s);
+            check = out.iter().map(|q| q[0]).sum();
+        }
+        Ok((best, check))
+    }
+    with_scalar!(scalar, T => run::<T>(gyr, acc, mag, dt, repeats))
+}
