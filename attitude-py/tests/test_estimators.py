@@ -1,0 +1,261 @@
+"""The estimator classes: update vs update_batch, rejected samples, argument validation,
+configuration keywords, the GIL."""
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import attitude
+
+N = 4000
+
+
+@pytest.fixture(scope="module")
+def piece(trial):
+    """The first N samples, with a few bad ones: a NaN gyro, a zero step, a long gap, an
+    out-of-range (for I8F24) magnetometer reading and an infinite accelerometer reading."""
+    gyr, acc, mag = (trial[k][:N].copy() for k in ("gyr", "acc", "mag"))
+    dt = attitude.dt_from_timestamps(trial["t"][:N]).copy()
+    gyr[100, 1] = np.nan
+    dt[200] = 0.0
+    dt[300] = 5.0
+    mag[400] = [200.0, 0.0, 0.0]
+    acc[500, 2] = np.inf
+    return gyr, acc, mag, dt
+
+
+def loop(f, gyr, acc, mag, dt):
+    q, b, rej = [], [], []
+    for i in range(len(dt)):
+        try:
+            f.update(gyr[i], acc[i], None if mag is None else mag[i], dt=float(dt[i]))
+            rej.append(False)
+        except attitude.AttitudeError:
+            rej.append(True)
+        q.append(f.quaternion)
+        b.append(f.bias)
+    return np.array(q), np.array(b), np.array(rej)
+
+
+@pytest.mark.parametrize("cls", [attitude.Ahrs, attitude.ComplementaryFilter])
+@pytest.mark.parametrize("scalar", ["f32", "i8f24", "f64", "i16f48"])
+@pytest.mark.parametrize("with_mag", [True, False])
+def test_update_loop_equals_batch(piece, cls, scalar, with_mag):
+    gyr, acc, mag, dt = piece
+    mag = mag if with_mag else None
+    out = cls(scalar=scalar, frame="enu").update_batch(gyr, acc, mag, dt=dt)
+    q, b, rej = loop(cls(scalar=scalar, frame="enu"), gyr, acc, mag, dt)
+    assert np.array_equal(out["quaternion"], q)
+    assert np.array_equal(out["bias"], b)
+    assert np.array_equal(out["rejected"], rej)
+
+
+@pytest.mark.parametrize("scalar", ["f32", "i8f24"])
+def test_rejected_samples_are_flagged_and_hold_the_state(piece, scalar):
+    gyr, acc, mag, dt = piece
+    out = attitude.Ahrs(scalar=scalar).update_batch(gyr, acc, mag, dt=dt)
+    bad = {100, 200, 300, 500} | ({400} if scalar == "i8f24" else set())
+    assert set(np.flatnonzero(out["rejected"])) == bad
+    for i in bad:
+        assert np.array_equal(out["quaternion"][i], out["quaternion"][i - 1])
+        assert np.array_equal(out["bias"][i], out["bias"][i - 1])
+    assert np.isfinite(out["quaternion"]).all()
+    assert out["quaternion"].shape == (N, 4) and out["bias"].shape == (N, 3)
+    for k in ("rest", "mag_disturbed", "rejected"):
+        assert out[k].shape == (N,) and out[k].dtype == np.bool_
+    # the flags come from the estimator's status: rest is detected on this (resting) start
+    assert out["rest"][: N // 2].any()
+
+
+def test_single_update_raises_the_library_error():
+    f = attitude.Ahrs()
+    with pytest.raises(attitude.AttitudeError, match="time step must be positive and finite") as e:
+        f.update([0, 0, 0], [0, 0, -9.81], dt=0.0)
+    assert e.value.kind == "InvalidTimeStep"
+    assert isinstance(e.value, ValueError)
+    with pytest.raises(attitude.AttitudeError, match="input is not finite") as e:
+        f.update([0, 0, np.nan], [0, 0, -9.81], dt=0.01)
+    assert e.value.kind == "NonFinite"
+    # the state is untouched: still the initial one
+    assert np.array_equal(f.quaternion, [1, 0, 0, 0])
+    assert f.status["corrected"] is False
+
+
+def test_float32_and_non_contiguous_inputs(piece):
+    gyr, acc, mag, dt = piece
+    ref = attitude.Ahrs(scalar="f32").update_batch(gyr, acc, mag, dt=dt)
+    wide = np.zeros((N, 9))
+    wide[:, 0:9:3], wide[:, 1:9:3], wide[:, 2:9:3] = gyr, acc, mag
+    g, a, m = wide[:, 0:9:3], wide[:, 1:9:3], wide[:, 2:9:3]
+    assert not g.flags.c_contiguous
+    out = attitude.Ahrs(scalar="f32").update_batch(g, a, m, dt=dt[::1])
+    assert np.array_equal(out["quaternion"], ref["quaternion"])
+    fortran = attitude.Ahrs(scalar="f32").update_batch(
+        np.asfortranarray(gyr), acc, mag, dt=dt
+    )
+    assert np.array_equal(fortran["quaternion"], ref["quaternion"])
+    # float32 arrays: the same as their exact float64 values
+    g32, a32, m32 = (x.astype(np.float32) for x in (gyr, acc, mag))
+    o32 = attitude.Ahrs(scalar="f32").update_batch(g32, a32, m32, dt=dt.astype(np.float32))
+    o64 = attitude.Ahrs(scalar="f32").update_batch(
+        g32.astype(np.float64), a32.astype(np.float64), m32.astype(np.float64),
+        dt=dt.astype(np.float32).astype(np.float64),
+    )
+    assert np.array_equal(o32["quaternion"], o64["quaternion"])
+    # a constant dt
+    c1 = attitude.Ahrs().update_batch(gyr[:50], acc[:50], mag[:50], dt=0.0035)
+    c2 = attitude.Ahrs().update_batch(gyr[:50], acc[:50], mag[:50], dt=np.full(50, 0.0035))
+    assert np.array_equal(c1["quaternion"], c2["quaternion"])
+
+
+GOOD = np.zeros((10, 3))
+
+
+@pytest.mark.parametrize(
+    "kwargs,name",
+    [
+        (dict(gyr=np.zeros((10, 4))), "gyr"),
+        (dict(gyr=np.zeros(30)), "gyr"),
+        (dict(gyr=np.zeros((10, 3, 1))), "gyr"),
+        (dict(gyr=np.zeros((10, 3), dtype=np.int64)), "gyr"),
+        (dict(gyr=np.zeros((10, 3), dtype=np.complex128)), "gyr"),
+        (dict(gyr="abc"), "gyr"),
+        (dict(acc=np.zeros((9, 3))), "acc"),
+        (dict(acc=np.zeros((10, 3), dtype=np.float16)), "acc"),
+        (dict(mag=np.zeros((11, 3))), "mag"),
+        (dict(mag=np.zeros((10, 2))), "mag"),
+        (dict(dt=np.zeros(9)), "dt"),
+        (dict(dt=np.zeros((10, 1))), "dt"),
+        (dict(dt=np.zeros(10, dtype=np.int32)), "dt"),
+    ],
+)
+@pytest.mark.parametrize("cls", [attitude.Ahrs, attitude.ComplementaryFilter])
+def test_bad_arguments_raise_value_error_naming_them(cls, kwargs, name):
+    args = dict(gyr=GOOD, acc=GOOD, mag=GOOD, dt=np.full(10, 0.01))
+    args.update(kwargs)
+    f = cls()
+    with pytest.raises(ValueError, match=f"^{name}: "):
+        f.update_batch(args["gyr"], args["acc"], args["mag"], dt=args["dt"])
+    # the estimator is untouched and usable
+    assert np.array_equal(f.quaternion, [1, 0, 0, 0])
+
+
+def test_bad_single_sample_shapes():
+    f = attitude.Ahrs()
+    with pytest.raises(ValueError, match="^gyr: expected shape"):
+        f.update([0, 0], [0, 0, -9.81], dt=0.01)
+    with pytest.raises(ValueError, match="^mag: expected shape"):
+        f.update([0, 0, 0], [0, 0, -9.81], [[1, 2, 3]], dt=0.01)
+    with pytest.raises(ValueError, match="^acc: dtype must be float64 or float32"):
+        f.update([0, 0, 0], np.array([0, 0, 1]), dt=0.01)
+
+
+def test_scalar_and_frame_are_checked():
+    with pytest.raises(ValueError, match="^scalar: "):
+        attitude.Ahrs(scalar="f16")
+    with pytest.raises(ValueError, match="^frame: "):
+        attitude.ComplementaryFilter(frame="nwu")
+    with pytest.raises(ValueError, match="^preset: "):
+        attitude.ComplementaryFilter(preset="fast")
+
+
+def test_ahrs_config_keywords():
+    cfg = attitude.Ahrs().config
+    assert cfg["gravity"] == 9.81 and cfg["tau_acc"] == 3.0 and cfg["mag_field"] is None
+    assert cfg["max_dt"] == 1.0 and cfg["correction_interval"] == 0.04
+    assert np.isclose(cfg["rest_th_gyr"], np.deg2rad(2.0))
+    with pytest.raises(TypeError, match="tau_accc"):
+        attitude.Ahrs(tau_accc=3.0)
+    with pytest.raises(ValueError, match="^tau_acc: expected a number"):
+        attitude.Ahrs(tau_acc="slow")
+    with pytest.raises(attitude.AttitudeError, match="configuration value out of its allowed range") as e:
+        attitude.Ahrs(tau_acc=-1.0)
+    assert e.value.kind == "InvalidConfig"
+    f = attitude.Ahrs(mag_field=[20.0, 0.0, 40.0], tau_acc=2.0, max_dt=0.5)
+    assert f.config["tau_acc"] == 2.0 and list(f.config["mag_field"]) == [20.0, 0.0, 40.0]
+    with pytest.raises(attitude.AttitudeError):
+        f.update([0, 0, 0], [0, 0, -9.81], dt=0.6)
+    f.update([0, 0, 0], [0, 0, -9.81], dt=0.4)
+
+
+def test_complementary_config_keywords(piece):
+    gyr, acc, mag, dt = piece
+    cfg = attitude.ComplementaryFilter().config
+    assert cfg["kp_acc"] == 1.0 and cfg["triad_init"] is True and cfg["renorm_every"] == 8
+    assert list(cfg["acc_reference"]) == [0, 0, -1]
+    course = attitude.ComplementaryFilter(preset="course").config
+    assert course["kp_acc"] == 10.0 and course["triad_anchor"] == "second"
+    with pytest.raises(TypeError, match="gain"):
+        attitude.ComplementaryFilter(gain=1.0)
+    with pytest.raises(ValueError, match="^initial_dcm: expected a 3x3 array"):
+        attitude.ComplementaryFilter(initial_dcm=[1.0, 0.0, 0.0])
+    with pytest.raises(attitude.AttitudeError, match="not close to a rotation"):
+        attitude.ComplementaryFilter(triad_init=False, initial_dcm=np.diag([1.0, 1.0, -1.0]))
+    same = attitude.ComplementaryFilter(kp_acc=1.0, ki_acc=0.01).update_batch(gyr, acc, mag, dt=dt)
+    ref = attitude.ComplementaryFilter().update_batch(gyr, acc, mag, dt=dt)
+    assert np.array_equal(same["quaternion"], ref["quaternion"])
+    other = attitude.ComplementaryFilter(kp_acc=2.0).update_batch(gyr, acc, mag, dt=dt)
+    assert not np.array_equal(other["quaternion"], ref["quaternion"])
+
+
+def test_properties_and_reset(piece):
+    gyr, acc, mag, dt = piece
+    f = attitude.Ahrs(scalar="f32")
+    first = f.update_batch(gyr, acc, mag, dt=dt)
+    assert f.quaternion.shape == (4,) and f.bias.shape == (3,) and f.euler.shape == (3,)
+    assert np.array_equal(f.quaternion, first["quaternion"][-1])
+    assert set(f.status) == {"corrected", "rest", "mag_disturbed", "mag_used", "mag_reference"}
+    assert f.scalar == "f32" and f.frame == "ned" and "Ahrs" in repr(f)
+    # yaw, pitch, roll of the NED quaternion
+    w, x, y, z = f.quaternion
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    assert abs(f.euler[0] - yaw) < 1e-5
+    f.reset()
+    assert np.array_equal(f.quaternion, [1, 0, 0, 0])
+    again = f.update_batch(gyr, acc, mag, dt=dt)
+    assert np.array_equal(again["quaternion"], first["quaternion"])
+    c = attitude.ComplementaryFilter()
+    c.update_batch(gyr[:10], acc[:10], mag[:10], dt=dt[:10])
+    assert c.status == {"initialised": True, "steps": 10}
+
+
+def test_update_batch_releases_the_gil(trial):
+    reps = 20
+    gyr, acc, mag = (np.tile(trial[k], (reps, 1)) for k in ("gyr", "acc", "mag"))
+    dt = np.tile(attitude.dt_from_timestamps(trial["t"]), reps)
+    f = attitude.Ahrs(scalar="f64")
+    ticks = []
+    running = threading.Event()
+    stop = threading.Event()
+
+    def counter():
+        running.set()
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+
+    th = threading.Thread(target=counter)
+    th.start()
+    running.wait()
+    t0 = time.perf_counter()
+    out = f.update_batch(gyr, acc, mag, dt=dt)
+    t1 = time.perf_counter()
+    stop.set()
+    th.join()
+    during = [t for t in ticks if t0 < t < t1]
+    assert not out["rejected"].any()
+    assert t1 - t0 > 0.05, "the batch is too short to tell"
+    # with the GIL held for the whole call the other thread could not run at all inside it
+    # (Python switches threads only between bytecodes); it ran thousands of iterations
+    assert len(during) > 1000, (len(during), t1 - t0)
+
+
+def test_dt_from_timestamps_is_the_replay_rule():
+    t = np.array([0.0, 0.5, 1.5, np.nan, 2.0, 2.0, 1.0, 4.0])
+    dt = attitude.dt_from_timestamps(t)
+    expected = [0.5, 0.5, 1.0, np.nan, 0.5, 0.0, -1.0, 3.0]
+    np.testing.assert_array_equal(dt, expected)
+    assert np.isnan(attitude.dt_from_timestamps([1.0])[0])
+    with pytest.raises(ValueError, match="^t: "):
+        attitude.dt_from_timestamps(np.zeros((2, 2)))
