@@ -11,6 +11,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyString};
 
+/// The `scalar` argument as a [`ScalarKind`] (ValueError naming `scalar` otherwise).
 pub fn parse_scalar(s: &str) -> PyResult<ScalarKind> {
     ScalarKind::parse(s).ok_or_else(|| {
         value_error(
@@ -43,7 +44,9 @@ fn to_value(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
     let d = data(&a, name)?;
     match a.shape() {
         [3] => Ok(Value::Vec3([d[0], d[1], d[2]])),
-        [3, 3] => Ok(Value::Mat3([0, 1, 2].map(|i| [0, 1, 2].map(|j| d[3 * i + j])))),
+        [3, 3] => Ok(Value::Mat3(
+            [0, 1, 2].map(|i| [0, 1, 2].map(|j| d[3 * i + j])),
+        )),
         s => Err(value_error(name, format!("unsupported shape {s:?}"))),
     }
 }
@@ -438,7 +441,11 @@ impl PyComplementary {
                 Frame::Ned => "ned",
                 Frame::Enu => "enu",
             },
-            if self.spec.course { "course" } else { "default" }
+            if self.spec.course {
+                "course"
+            } else {
+                "default"
+            }
         )
     }
 }

@@ -3,8 +3,8 @@
 
 use attitude::{Error, Real};
 use numpy::{
-    PyArray1, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn,
-    PyUntypedArray, PyUntypedArrayMethods,
+    PyArray1, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray,
+    PyUntypedArrayMethods,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -57,7 +57,10 @@ pub fn value_error(name: &str, what: impl std::fmt::Display) -> PyErr {
 /// `obj` as a C-contiguous float64 array: float64 and float32 NumPy arrays of any strides
 /// (copied only when needed); other array dtypes are refused; other objects (lists, tuples,
 /// scalars) go through `numpy.asarray(obj, dtype=float64)`.
-pub fn float_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
+pub fn float_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
     let py = obj.py();
     let np = py.import("numpy")?;
     if let Ok(a) = obj.downcast::<PyUntypedArray>() {
@@ -86,7 +89,10 @@ fn shape_str(s: &[usize]) -> String {
         [a] => format!("({a},)"),
         _ => format!(
             "({})",
-            s.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ")
+            s.iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     }
 }

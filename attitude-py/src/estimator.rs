@@ -509,8 +509,13 @@ pub trait Engine: Send + Sync {
 /// An estimator in scalar type `T`: the per-sample calls and the readouts.
 trait Kernel: Send + Sync {
     type T: Real;
-    fn step(&mut self, g: [Self::T; 3], a: [Self::T; 3], m: Option<[Self::T; 3]>, dt: Self::T)
-        -> Result<(), Error>;
+    fn step(
+        &mut self,
+        g: [Self::T; 3],
+        a: [Self::T; 3],
+        m: Option<[Self::T; 3]>,
+        dt: Self::T,
+    ) -> Result<(), Error>;
     fn quat(&self) -> [f64; 4];
     fn bias3(&self) -> [f64; 3];
     /// `(rest, mag_disturbed)` of the last accepted update.
@@ -650,7 +655,13 @@ struct Wrapped<K> {
 impl<K: Kernel> Wrapped<K> {
     /// The replay's handling of one row (see the module docs).
     #[inline(always)]
-    fn one(&mut self, gyr: [f64; 3], acc: [f64; 3], mag: Option<[f64; 3]>, dt: f64) -> Result<(), Error> {
+    fn one(
+        &mut self,
+        gyr: [f64; 3],
+        acc: [f64; 3],
+        mag: Option<[f64; 3]>,
+        dt: f64,
+    ) -> Result<(), Error> {
         if dt.is_nan() || dt <= 0.0 {
             return Err(Error::InvalidTimeStep);
         }
@@ -695,7 +706,9 @@ impl<K: Kernel> Engine for Wrapped<K> {
                 Steps::Each(d) => d[i],
             };
             let mag = inp.mag.map(|m| row3(m, i));
-            let bad = self.one(row3(inp.gyr, i), row3(inp.acc, i), mag, dt).is_err();
+            let bad = self
+                .one(row3(inp.gyr, i), row3(inp.acc, i), mag, dt)
+                .is_err();
             rejected += usize::from(bad);
             out.quaternion[4 * i..4 * i + 4].copy_from_slice(&self.q_out());
             out.bias[3 * i..3 * i + 3].copy_from_slice(&self.k.bias3());
@@ -728,7 +741,11 @@ impl<K: Kernel> Engine for Wrapped<K> {
 ///
 /// # Errors
 /// [`Error::InvalidConfig`] as [`Ahrs::new`], or for a `max_dt` that is not positive.
-pub fn new_ahrs(scalar: ScalarKind, spec: &AhrsSpec, frame: Frame) -> Result<Box<dyn Engine>, Error> {
+pub fn new_ahrs(
+    scalar: ScalarKind,
+    spec: &AhrsSpec,
+    frame: Frame,
+) -> Result<Box<dyn Engine>, Error> {
     if !(spec.max_dt > 0.0) {
         return Err(Error::InvalidConfig);
     }

@@ -9,7 +9,9 @@ use attitude::ahrs::broad_metric::{broad_error, BroadAccumulator};
 use attitude::calibration::ellipsoid::calibrate_ellipsoid;
 use attitude::calibration::misalignment::{solve_gauss_newton, solve_iterated, MisalignmentConfig};
 use attitude::integrate::{Exponential, ForwardEuler, RenormMethod, RenormPolicy};
-use attitude::precision::{drift_table as drift_table_rs, DriftRow, RateInput, DEFAULT_CHECKPOINTS};
+use attitude::precision::{
+    drift_table as drift_table_rs, DriftRow, RateInput, DEFAULT_CHECKPOINTS,
+};
 use attitude::so3::{Matrix3, Vector3};
 use attitude::wahba::{self, Anchor, VectorPair, WeightedPair};
 use attitude::{Error, Real};
@@ -75,7 +77,11 @@ pub fn triad<'py>(
     array(py, r, &[3, 3])
 }
 
-fn pairs<T: Real>(body: &[f64], reference: &[f64], w: &[f64]) -> Result<Vec<WeightedPair<T>>, Error> {
+fn pairs<T: Real>(
+    body: &[f64],
+    reference: &[f64],
+    w: &[f64],
+) -> Result<Vec<WeightedPair<T>>, Error> {
     let (b, r, w) = (to_t::<T>(body)?, to_t::<T>(reference)?, to_t::<T>(w)?);
     Ok((0..w.len())
         .map(|k| {
@@ -102,13 +108,20 @@ fn wahba_inputs(
             if a.shape() != [n] {
                 return Err(value_error(
                     "weights",
-                    format!("expected shape ({n},) (the length of body), got {:?}", a.shape()),
+                    format!(
+                        "expected shape ({n},) (the length of body), got {:?}",
+                        a.shape()
+                    ),
                 ));
             }
             data(&a, "weights")?.to_vec()
         }
     };
-    Ok((data(&b, "body")?.to_vec(), data(&r, "reference")?.to_vec(), w))
+    Ok((
+        data(&b, "body")?.to_vec(),
+        data(&r, "reference")?.to_vec(),
+        w,
+    ))
 }
 
 /// The optimal rotation R (NED -> body) minimising sum w_k |body_k - R reference_k|^2, by a
@@ -253,10 +266,19 @@ pub fn misalignment<'py>(
     Ok(d)
 }
 
-fn quats(obj: &Bound<'_, PyAny>, name: &str, n: Option<(usize, &str)>) -> PyResult<(Vec<[f64; 4]>, usize)> {
+fn quats(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    n: Option<(usize, &str)>,
+) -> PyResult<(Vec<[f64; 4]>, usize)> {
     let (a, n) = rows(obj, name, 4, n, false)?;
     let d = data(&a, name)?;
-    Ok(((0..n).map(|k| [d[4 * k], d[4 * k + 1], d[4 * k + 2], d[4 * k + 3]]).collect(), n))
+    Ok((
+        (0..n)
+            .map(|k| [d[4 * k], d[4 * k + 1], d[4 * k + 2], d[4 * k + 3]])
+            .collect(),
+        n,
+    ))
 }
 
 /// The BROAD benchmark's RMSE (Laidig et al. 2021, `calculateRMSE`): `q_est`, `q_ref` shape
@@ -276,13 +298,28 @@ pub fn rmse<'py>(
     let m = if let Ok(b) = movement.downcast::<numpy::PyArrayDyn<bool>>() {
         let b = b.readonly();
         if b.shape() != [n] {
-            return Err(value_error("movement", format!("expected shape ({n},) (the length of q_est), got {:?}", b.shape())));
+            return Err(value_error(
+                "movement",
+                format!(
+                    "expected shape ({n},) (the length of q_est), got {:?}",
+                    b.shape()
+                ),
+            ));
         }
-        b.as_array().iter().map(|&x| if x { 1.0 } else { 0.0 }).collect::<Vec<f64>>()
+        b.as_array()
+            .iter()
+            .map(|&x| if x { 1.0 } else { 0.0 })
+            .collect::<Vec<f64>>()
     } else {
         let a = float_array(movement, "movement")?;
         if a.shape() != [n] {
-            return Err(value_error("movement", format!("expected shape ({n},) (the length of q_est), got {:?}", a.shape())));
+            return Err(value_error(
+                "movement",
+                format!(
+                    "expected shape ({n},) (the length of q_est), got {:?}",
+                    a.shape()
+                ),
+            ));
         }
         data(&a, "movement")?.to_vec()
     };
@@ -357,12 +394,22 @@ pub fn drift_table<'py>(
     let forward = match integrator {
         "exponential" => false,
         "forward" => true,
-        _ => return Err(value_error("integrator", format!("expected 'exponential' or 'forward', got {integrator:?}"))),
+        _ => {
+            return Err(value_error(
+                "integrator",
+                format!("expected 'exponential' or 'forward', got {integrator:?}"),
+            ))
+        }
     };
     let method = match renorm_method {
         "premerlani_bizard" => RenormMethod::PremerlaniBizard,
         "orthogonal" => RenormMethod::Orthogonal,
-        _ => return Err(value_error("renorm_method", format!("expected 'premerlani_bizard' or 'orthogonal', got {renorm_method:?}"))),
+        _ => {
+            return Err(value_error(
+                "renorm_method",
+                format!("expected 'premerlani_bizard' or 'orthogonal', got {renorm_method:?}"),
+            ))
+        }
     };
     if !(dt > 0.0 && dt.is_finite()) {
         return Err(value_error("dt", "must be positive and finite"));
@@ -376,9 +423,18 @@ pub fn drift_table<'py>(
         "constant" => 0,
         "random" => 1,
         "course" => 2,
-        _ => return Err(value_error("input", format!("expected 'constant', 'random' or 'course', got {input:?}"))),
+        _ => {
+            return Err(value_error(
+                "input",
+                format!("expected 'constant', 'random' or 'course', got {input:?}"),
+            ))
+        }
     };
-    let policy = if renorm_every == 0 { RenormPolicy::never() } else { RenormPolicy::every(renorm_every, method) };
+    let policy = if renorm_every == 0 {
+        RenormPolicy::never()
+    } else {
+        RenormPolicy::every(renorm_every, method)
+    };
     let cps = checkpoints.unwrap_or_else(|| DEFAULT_CHECKPOINTS.to_vec());
     let out: Vec<DriftRow> = py.allow_threads(|| {
         let inp = match kind {
@@ -400,13 +456,40 @@ pub fn drift_table<'py>(
     let col = |f: fn(&DriftRow) -> f64| out.iter().map(f).collect::<Vec<f64>>();
     let n = out.len();
     let d = PyDict::new(py);
-    d.set_item("steps", numpy::PyArray1::from_vec(py, out.iter().map(|r| r.steps).collect::<Vec<u64>>()))?;
-    d.set_item("orthonormality", array(py, col(|r| r.orthonormality), &[n])?)?;
-    d.set_item("attitude_error", array(py, col(|r| r.attitude_error), &[n])?)?;
+    d.set_item(
+        "steps",
+        numpy::PyArray1::from_vec(py, out.iter().map(|r| r.steps).collect::<Vec<u64>>()),
+    )?;
+    d.set_item(
+        "orthonormality",
+        array(py, col(|r| r.orthonormality), &[n])?,
+    )?;
+    d.set_item(
+        "attitude_error",
+        array(py, col(|r| r.attitude_error), &[n])?,
+    )?;
     d.set_item("f64_error", array(py, col(|r| r.f64_error), &[n])?)?;
-    d.set_item("closed_form_orthonormality", array(py, col(|r| r.closed_form_orthonormality.unwrap_or(f64::NAN)), &[n])?)?;
-    d.set_item("valid", bool_array(py, out.iter().map(|r| r.valid).collect()))?;
-    d.set_item("stopped_at", numpy::PyArray1::from_vec(py, out.iter().map(|r| r.stopped_at.map_or(-1, |k| k as i64)).collect::<Vec<i64>>()))?;
+    d.set_item(
+        "closed_form_orthonormality",
+        array(
+            py,
+            col(|r| r.closed_form_orthonormality.unwrap_or(f64::NAN)),
+            &[n],
+        )?,
+    )?;
+    d.set_item(
+        "valid",
+        bool_array(py, out.iter().map(|r| r.valid).collect()),
+    )?;
+    d.set_item(
+        "stopped_at",
+        numpy::PyArray1::from_vec(
+            py,
+            out.iter()
+                .map(|r| r.stopped_at.map_or(-1, |k| k as i64))
+                .collect::<Vec<i64>>(),
+        ),
+    )?;
     Ok(d)
 }
 
@@ -415,10 +498,16 @@ pub fn drift_table<'py>(
 /// `t[1] - t[0]` (NaN where no step is defined). Pass the result as `dt` of `update_batch` to
 /// reproduce the replay exactly (a NaN or non-positive step is a rejected sample).
 #[pyfunction]
-pub fn dt_from_timestamps<'py>(py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+pub fn dt_from_timestamps<'py>(
+    py: Python<'py>,
+    t: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
     let a = float_array(t, "t")?;
     if a.shape().len() != 1 {
-        return Err(value_error("t", format!("expected shape (N,), got {:?}", a.shape())));
+        return Err(value_error(
+            "t",
+            format!("expected shape (N,), got {:?}", a.shape()),
+        ));
     }
     let t = data(&a, "t")?;
     let n = t.len();
@@ -459,6 +548,12 @@ pub fn _bench_rust_loop(
     if d.shape() != [n] {
         return Err(value_error("dt", format!("expected shape ({n},)")));
     }
-    let (g, a, m, d) = (data(&g, "gyr")?, data(&a, "acc")?, data(&m, "mag")?, data(&d, "dt")?);
-    py.allow_threads(|| bench_native_ahrs(s, g, a, m, d, repeats)).map_err(err)
+    let (g, a, m, d) = (
+        data(&g, "gyr")?,
+        data(&a, "acc")?,
+        data(&m, "mag")?,
+        data(&d, "dt")?,
+    );
+    py.allow_threads(|| bench_native_ahrs(s, g, a, m, d, repeats))
+        .map_err(err)
 }

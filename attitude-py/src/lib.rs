@@ -9,6 +9,11 @@
 //! * [`functions`]: the module functions.
 //! * [`convert`]: argument validation, the error mapping, array outputs.
 
+#![warn(missing_docs)]
+// `!(x > 0.0)` is deliberate: it is true for NaN, which is what input checks need (as in the
+// library).
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod classes;
 pub mod convert;
 pub mod estimator;
@@ -37,11 +42,16 @@ fn _attitude(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<classes::PyComplementary>()?;
     m.add_function(wrap_pyfunction!(functions::dt_from_timestamps, m)?)?;
     m.add_function(wrap_pyfunction!(functions::_bench_rust_loop, m)?)?;
-    submodule(m, "wahba", "Wahba's problem: TRIAD, SVD and q-method.", |s| {
-        s.add_function(wrap_pyfunction!(functions::triad, s)?)?;
-        s.add_function(wrap_pyfunction!(functions::solve_svd, s)?)?;
-        s.add_function(wrap_pyfunction!(functions::solve_q_method, s)?)
-    })?;
+    submodule(
+        m,
+        "wahba",
+        "Wahba's problem: TRIAD, SVD and q-method.",
+        |s| {
+            s.add_function(wrap_pyfunction!(functions::triad, s)?)?;
+            s.add_function(wrap_pyfunction!(functions::solve_svd, s)?)?;
+            s.add_function(wrap_pyfunction!(functions::solve_q_method, s)?)
+        },
+    )?;
     submodule(
         m,
         "calibration",
@@ -51,10 +61,15 @@ fn _attitude(m: &Bound<'_, PyModule>) -> PyResult<()> {
             s.add_function(wrap_pyfunction!(functions::misalignment, s)?)
         },
     )?;
-    submodule(m, "broad", "The BROAD benchmark's orientation error metric.", |s| {
-        s.add_function(wrap_pyfunction!(functions::rmse, s)?)?;
-        s.add_function(wrap_pyfunction!(functions::errors, s)?)
-    })?;
+    submodule(
+        m,
+        "broad",
+        "The BROAD benchmark's orientation error metric.",
+        |s| {
+            s.add_function(wrap_pyfunction!(functions::rmse, s)?)?;
+            s.add_function(wrap_pyfunction!(functions::errors, s)?)
+        },
+    )?;
     submodule(m, "study", "The precision study's drift tables.", |s| {
         s.add_function(wrap_pyfunction!(functions::drift_table, s)?)
     })?;
