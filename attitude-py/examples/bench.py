@@ -1,0 +1,81 @@
+"""The Python overhead of ``Ahrs.update_batch`` (f32, 9D) over the Rust batch loop, side by
+side in one process on the shipped BROAD trial, with VQF's ``updateBatch`` and a per-sample
+``imufusion`` loop when installed.
+
+    python attitude-py/examples/bench.py [REPEATS]
+
+"Rust loop" is ``attitude._bench_rust_loop``: the plainest batch loop a Rust user writes,
+``Ahrs::<f32>::update`` per sample over samples already converted to f32, the quaternion read
+after each (no Python, no conversion, no output arrays). "Python" is the whole
+``update_batch`` call from Python: argument checks, f64 -> f32 conversion and the replay's
+per-sample rules, the loop, and building the output arrays. Each figure is the fastest of
+REPEATS passes (default 7), interleaved so both see the same machine load.
+"""
+
+import sys
+import time
+
+import numpy as np
+
+import attitude
+from compare import load_trial
+
+
+def best(f, repeats):
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def main(repeats=7):
+    repeats = int(repeats)
+    d = load_trial()
+    n = len(d["t"])
+    gyr, acc, mag = (np.ascontiguousarray(d[k]) for k in ("gyr", "acc", "mag"))
+    dt = attitude.dt_from_timestamps(d["t"])
+    res = {"python": [], "rust": []}
+    for _ in range(repeats):
+        res["python"].append(
+            best(lambda: attitude.Ahrs(scalar="f32").update_batch(gyr, acc, mag, dt=dt), 1) / n
+        )
+        res["rust"].append(attitude._bench_rust_loop(gyr, acc, mag, dt, "f32", 1)[0])
+    py, rs = min(res["python"]), min(res["rust"])
+    rows = [
+        ("Rust loop, Ahrs f32 9D", rs),
+        ("attitude.Ahrs f32 update_batch", py),
+    ]
+    try:
+        import vqf
+
+        ts = float(np.median(np.diff(d["t"])))
+        v = best(lambda: vqf.VQF(ts).updateBatch(gyr, acc, mag), repeats) / n
+        rows.append(("vqf.VQF.updateBatch 9D", v))
+    except ImportError:
+        print("vqf not installed: skipped")
+    try:
+        import imufusion
+
+        g, a = np.rad2deg(gyr), acc / 9.81
+
+        def fusion():
+            ahrs = imufusion.Ahrs()
+            ahrs.set_settings(imufusion.AhrsSettings(sample_rate=1.0 / ts))
+            for i in range(n):
+                ahrs.update(g[i], a[i], mag[i])
+                ahrs.get_quaternion()
+
+        rows.append(("imufusion per-sample loop", best(fusion, max(1, repeats // 3)) / n))
+    except ImportError:
+        print("imufusion not installed: skipped")
+    print(f"{n} samples, fastest of {repeats} passes")
+    print(f"{'':34} {'ns/sample':>10} {'/ Rust loop':>12} {'/ update_batch':>15}")
+    for name, s in rows:
+        print(f"{name:34} {s * 1e9:10.1f} {s / rs:12.3f} {s / py:15.3f}")
+    print(f"Python overhead over the Rust loop: {100 * (py / rs - 1):+.1f} %")
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:])
