@@ -4,7 +4,7 @@ side in one process on the shipped BROAD trial, with VQF's ``updateBatch`` and a
 
     python attitude-py/examples/bench.py [REPEATS]
 
-"Rust loop" is ``attitude._bench_rust_loop``: the plainest batch loop a Rust user writes,
+"Rust loop" is ``attitude._attitude._bench_rust_loop``: the plainest batch loop a Rust user writes,
 ``Ahrs::<f32>::update`` per sample over samples already converted to f32, the quaternion read
 after each (no Python, no conversion, no output arrays). "Python" is the whole
 ``update_batch`` call from Python: argument checks, f64 -> f32 conversion and the replay's
@@ -36,12 +36,13 @@ def main(repeats=7):
     n = len(d["t"])
     gyr, acc, mag = (np.ascontiguousarray(d[k]) for k in ("gyr", "acc", "mag"))
     dt = attitude.dt_from_timestamps(d["t"])
+    ts = float(np.median(dt))
     res = {"python": [], "rust": []}
     for _ in range(repeats):
         res["python"].append(
             best(lambda: attitude.Ahrs(scalar="f32").update_batch(gyr, acc, mag, dt=dt), 1) / n
         )
-        res["rust"].append(attitude._bench_rust_loop(gyr, acc, mag, dt, "f32", 1)[0])
+        res["rust"].append(attitude._attitude._bench_rust_loop(gyr, acc, mag, dt, "f32", 1)[0])
     py, rs = min(res["python"]), min(res["rust"])
     rows = [
         ("Rust loop, Ahrs f32 9D", rs),
@@ -50,7 +51,6 @@ def main(repeats=7):
     try:
         import vqf
 
-        ts = float(np.median(np.diff(d["t"])))
         v = best(lambda: vqf.VQF(ts).updateBatch(gyr, acc, mag), repeats) / n
         rows.append(("vqf.VQF.updateBatch 9D", v))
     except ImportError:

@@ -68,16 +68,24 @@ def run_vqf(d, mag=True):
     return out["quat9D" if mag else "quat6D"], time.perf_counter() - t0
 
 
+def enu_from_nwu(q):
+    """``q_z(+90 deg) (x) q``: an NWU-referenced quaternion as an ENU-referenced one."""
+    h = np.sqrt(0.5)
+    w, x, y, z = q.T
+    return np.column_stack([h * (w - z), h * (x - y), h * (y + x), h * (z + w)])
+
+
 def run_imufusion(d, gain=0.5):
     """x-io Fusion with its documented "advanced" settings (gain 0.5, rejection 10, timeout
-    5 s), ENU convention; gyroscope in deg/s, accelerometer in g."""
+    5 s), NWU convention (its quaternion is NWU-referenced; converted to ENU for the metric);
+    gyroscope in deg/s, accelerometer in g."""
     import imufusion
 
     rate = 1.0 / float(np.median(np.diff(d["t"])))
     ahrs = imufusion.Ahrs()
     settings = imufusion.AhrsSettings(
         sample_rate=rate,
-        convention=imufusion.CONVENTION_ENU,
+        convention=imufusion.CONVENTION_NWU,
         gain=gain,
         gyroscope_range=2000.0,
         acceleration_rejection=10.0,
@@ -93,7 +101,8 @@ def run_imufusion(d, gain=0.5):
     for i in range(len(gyr)):
         ahrs.update(gyr[i], acc[i], mag[i])
         q[i] = ahrs.get_quaternion()
-    return q, time.perf_counter() - t0
+    secs = time.perf_counter() - t0
+    return enu_from_nwu(q), secs
 
 
 def main(path=TRIAL):

@@ -823,3 +823,43 @@ pub fn bench_native_ahrs(
     }
     with_scalar!(scalar, T => run::<T>(gyr, acc, mag, dt, repeats))
 }
+
+/// The engine's side of the overhead measurement: [`Engine::update_batch`] of an [`Ahrs`] (NED)
+/// over the same inputs, outputs allocated before the clock starts. Seconds per sample of the
+/// fastest of `repeats` passes.
+///
+/// # Errors
+/// [`Error::InvalidConfig`] from [`Ahrs::new`].
+pub fn bench_engine_ahrs(
+    scalar: ScalarKind,
+    gyr: &[f64],
+    acc: &[f64],
+    mag: &[f64],
+    dt: &[f64],
+    repeats: usize,
+) -> Result<f64, Error> {
+    let n = dt.len();
+    let (mut q, mut b) = (vec![1.0; 4 * n], vec![1.0; 3 * n]);
+    let (mut r, mut m, mut j) = (vec![true; n], vec![true; n], vec![true; n]);
+    let inp = BatchIn {
+        gyr,
+        acc,
+        mag: Some(mag),
+        dt: Steps::Each(dt),
+    };
+    let mut best = f64::INFINITY;
+    for _ in 0..repeats.max(1) {
+        let mut e = new_ahrs(scalar, &AhrsSpec::default(), Frame::Ned)?;
+        let mut out = BatchOut {
+            quaternion: &mut q,
+            bias: &mut b,
+            rest: &mut r,
+            mag_disturbed: &mut m,
+            rejected: &mut j,
+        };
+        let t0 = std::time::Instant::now();
+        e.update_batch(&inp, &mut out);
+        best = best.min(t0.elapsed().as_secs_f64() / n.max(1) as f64);
+    }
+    Ok(best)
+}

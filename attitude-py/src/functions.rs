@@ -3,7 +3,7 @@
 
 use crate::classes::parse_scalar;
 use crate::convert::{array, bool_array, data, err, float_array, rows, to_t, value_error, vec3};
-use crate::estimator::{bench_native_ahrs, ScalarKind};
+use crate::estimator::{bench_engine_ahrs, bench_native_ahrs, ScalarKind};
 use crate::with_scalar;
 use attitude::ahrs::broad_metric::{broad_error, BroadAccumulator};
 use attitude::calibration::ellipsoid::calibrate_ellipsoid;
@@ -528,9 +528,12 @@ pub fn dt_from_timestamps<'py>(
 
 /// Measurement helper (not API): seconds per sample of the plain Rust loop over `Ahrs::update`
 /// (9D, samples pre-converted to `scalar`, quaternion read after each), fastest of `repeats`
-/// passes, with the GIL released; returns (seconds_per_sample, checksum).
+/// passes, with the GIL released; returns (seconds_per_sample, checksum). With
+/// `engine=True` it times the bindings' own batch loop instead (`Engine::update_batch`, outputs
+/// preallocated; checksum 0): the split of the overhead between the loop and the Python call.
 #[pyfunction]
-#[pyo3(signature = (gyr, acc, mag, dt, scalar="f32", repeats=5))]
+#[pyo3(signature = (gyr, acc, mag, dt, scalar="f32", repeats=5, engine=false))]
+#[allow(clippy::too_many_arguments)]
 pub fn _bench_rust_loop(
     py: Python<'_>,
     gyr: &Bound<'_, PyAny>,
@@ -539,6 +542,7 @@ pub fn _bench_rust_loop(
     dt: &Bound<'_, PyAny>,
     scalar: &str,
     repeats: usize,
+    engine: bool,
 ) -> PyResult<(f64, f64)> {
     let s: ScalarKind = parse_scalar(scalar)?;
     let (g, n) = rows(gyr, "gyr", 3, None, false)?;
@@ -554,6 +558,12 @@ pub fn _bench_rust_loop(
         data(&m, "mag")?,
         data(&d, "dt")?,
     );
-    py.allow_threads(|| bench_native_ahrs(s, g, a, m, d, repeats))
-        .map_err(err)
+    py.allow_threads(|| {
+        if engine {
+            bench_engine_ahrs(s, g, a, m, d, repeats).map(|t| (t, 0.0))
+        } else {
+            bench_native_ahrs(s, g, a, m, d, repeats)
+        }
+    })
+    .map_err(err)
 }
