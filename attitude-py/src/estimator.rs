@@ -677,6 +677,43 @@ impl<K: Kernel> Wrapped<K> {
             _ => Err(Error::NonFinite),
         }
     }
+    /// The batch loop over the samples of `inp` with magnetometer readings `mags` and steps
+    /// `dts` (iterators, so the layout is resolved at compile time).
+    #[inline(always)]
+    fn run(
+        &mut self,
+        inp: &BatchIn<'_>,
+        out: &mut BatchOut<'_>,
+        mags: impl Iterator<Item = Option<[f64; 3]>>,
+        dts: impl Iterator<Item = f64>,
+    ) -> usize {
+        let mut rejected = 0;
+        let samples = inp
+            .gyr
+            .chunks_exact(3)
+            .zip(inp.acc.chunks_exact(3))
+            .zip(mags)
+            .zip(dts);
+        let outputs = out
+            .quaternion
+            .chunks_exact_mut(4)
+            .zip(out.bias.chunks_exact_mut(3))
+            .zip(out.rest.iter_mut())
+            .zip(out.mag_disturbed.iter_mut())
+            .zip(out.rejected.iter_mut());
+        for ((((g, a), m), dt), ((((q, b), rest), dist), rej)) in samples.zip(outputs) {
+            let bad = self
+                .one([g[0], g[1], g[2]], [a[0], a[1], a[2]], m, dt)
+                .is_err();
+            rejected += usize::from(bad);
+            q.copy_from_slice(&self.q_out());
+            b.copy_from_slice(&self.k.bias3());
+            (*rest, *dist) = self.k.flags();
+            *rej = bad;
+        }
+        rejected
+    }
+
     #[inline(always)]
     fn q_out(&self) -> [f64; 4] {
         let q = self.k.quat();
@@ -698,26 +735,22 @@ impl<K: Kernel> Engine for Wrapped<K> {
     }
 
     fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut<'_>) -> usize {
-        let n = out.rejected.len();
-        let mut rejected = 0;
-        for i in 0..n {
-            let dt = match inp.dt {
-                Steps::Constant(d) => d,
-                Steps::Each(d) => d[i],
-            };
-            let mag = inp.mag.map(|m| row3(m, i));
-            let bad = self
-                .one(row3(inp.gyr, i), row3(inp.acc, i), mag, dt)
-                .is_err();
-            rejected += usize::from(bad);
-            out.quaternion[4 * i..4 * i + 4].copy_from_slice(&self.q_out());
-            out.bias[3 * i..3 * i + 3].copy_from_slice(&self.k.bias3());
-            let (rest, dist) = self.k.flags();
-            out.rest[i] = rest;
-            out.mag_disturbed[i] = dist;
-            out.rejected[i] = bad;
+        // one monomorphised loop per input layout (no per-sample branch on it)
+        let m3 = |c: &[f64]| Some([c[0], c[1], c[2]]);
+        match (inp.mag, inp.dt) {
+            (Some(m), Steps::Each(d)) => {
+                self.run(inp, out, m.chunks_exact(3).map(m3), d.iter().copied())
+            }
+            (Some(m), Steps::Constant(d)) => {
+                self.run(inp, out, m.chunks_exact(3).map(m3), std::iter::repeat(d))
+            }
+            (None, Steps::Each(d)) => {
+                self.run(inp, out, std::iter::repeat(None), d.iter().copied())
+            }
+            (None, Steps::Constant(d)) => {
+                self.run(inp, out, std::iter::repeat(None), std::iter::repeat(d))
+            }
         }
-        rejected
     }
 
     fn quaternion(&self) -> [f64; 4] {
