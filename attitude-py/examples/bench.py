@@ -9,7 +9,10 @@ side in one process on the shipped BROAD trial, with VQF's ``updateBatch`` and a
 after each (no Python, no conversion, no output arrays). "Python" is the whole
 ``update_batch`` call from Python: argument checks, f64 -> f32 conversion and the replay's
 per-sample rules, the loop, and building the output arrays. Each figure is the fastest of
-REPEATS passes (default 7), interleaved so both see the same machine load.
+REPEATS passes (default 7), interleaved so all see the same machine load. "Rust loop of
+update_batch" is the bindings' own loop called from Rust with preallocated outputs (the same
+per-sample work as update_batch: f64 inputs converted and checked as the replay does, bias and
+flags written): the difference to it is the cost of the Python call itself.
 """
 
 import sys
@@ -37,15 +40,18 @@ def main(repeats=7):
     gyr, acc, mag = (np.ascontiguousarray(d[k]) for k in ("gyr", "acc", "mag"))
     dt = attitude.dt_from_timestamps(d["t"])
     ts = float(np.median(dt))
-    res = {"python": [], "rust": []}
+    bench = attitude._attitude._bench_rust_loop
+    res = {"python": [], "rust": [], "engine": []}
     for _ in range(repeats):
         res["python"].append(
             best(lambda: attitude.Ahrs(scalar="f32").update_batch(gyr, acc, mag, dt=dt), 1) / n
         )
-        res["rust"].append(attitude._attitude._bench_rust_loop(gyr, acc, mag, dt, "f32", 1)[0])
-    py, rs = min(res["python"]), min(res["rust"])
+        res["rust"].append(bench(gyr, acc, mag, dt, "f32", 1)[0])
+        res["engine"].append(bench(gyr, acc, mag, dt, "f32", 1, True)[0])
+    py, rs, en = min(res["python"]), min(res["rust"]), min(res["engine"])
     rows = [
         ("Rust loop, Ahrs f32 9D", rs),
+        ("Rust loop of update_batch (no Py)", en),
         ("attitude.Ahrs f32 update_batch", py),
     ]
     try:
@@ -74,7 +80,8 @@ def main(repeats=7):
     print(f"{'':34} {'ns/sample':>10} {'/ Rust loop':>12} {'/ update_batch':>15}")
     for name, s in rows:
         print(f"{name:34} {s * 1e9:10.1f} {s / rs:12.3f} {s / py:15.3f}")
-    print(f"Python overhead over the Rust loop: {100 * (py / rs - 1):+.1f} %")
+    print(f"update_batch over the Rust loop: {100 * (py / rs - 1):+.1f} %")
+    print(f"update_batch over its own loop run from Rust: {100 * (py / en - 1):+.1f} %")
 
 
 if __name__ == "__main__":

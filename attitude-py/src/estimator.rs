@@ -838,7 +838,8 @@ pub fn bench_native_ahrs(
             .iter()
             .map(|&x| T::try_from_f64(x).ok_or(Error::NonFinite))
             .collect::<Result<_, _>>()?;
-        let mut out = vec![[0.0f64; 4]; n];
+        // written before the clock starts (its pages are mapped): the strictest baseline
+        let mut out = vec![[1.0f64; 4]; n];
         let mut best = f64::INFINITY;
         let mut check = 0.0;
         for _ in 0..repeats.max(1) {
