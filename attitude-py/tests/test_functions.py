@@ -165,3 +165,11 @@ def test_submodules_import_and_document():
         assert m.__doc__ and all(getattr(m, f).__doc__ for f in m.__all__)
     for cls in (attitude.Ahrs, attitude.ComplementaryFilter):
         assert cls.__doc__ and cls.update_batch.__doc__ and cls.quaternion.__doc__
+
+
+def test_type_stubs_ship_with_the_package():
+    from pathlib import Path
+
+    d = Path(attitude.__file__).parent
+    for f in ("py.typed", "__init__.pyi", "wahba.pyi", "calibration.pyi", "broad.pyi", "study.pyi"):
+        assert (d / f).is_file(), f
