@@ -259,3 +259,25 @@ def test_dt_from_timestamps_is_the_replay_rule():
     assert np.isnan(attitude.dt_from_timestamps([1.0])[0])
     with pytest.raises(ValueError, match="^t: "):
         attitude.dt_from_timestamps(np.zeros((2, 2)))
+
+
+@pytest.mark.parametrize("cls", [attitude.Ahrs, attitude.ComplementaryFilter])
+@pytest.mark.parametrize("scalar", ["f32", "f64", "i8f24", "i16f48"])
+def test_hostile_inputs_never_raise_mid_batch(cls, scalar):
+    rng = np.random.default_rng(11)
+    n = 3000
+    special = np.array([np.nan, np.inf, -np.inf, 0.0, -0.0, 1e-300, 1e300, 3e38, 127.9, 128.0])
+
+    def column():
+        x = rng.normal(scale=rng.choice([1e-3, 1.0, 50.0, 1e4]), size=(n, 3))
+        mask = rng.random((n, 3)) < 0.05
+        x[mask] = rng.choice(special, size=mask.sum())
+        return x
+
+    dt = rng.choice([0.01, 0.0035, 0.0, -0.01, np.nan, 2.0, 1e-9, np.inf], size=n,
+                    p=[0.6, 0.2, 0.04, 0.04, 0.04, 0.04, 0.02, 0.02])
+    out = cls(scalar=scalar).update_batch(column(), column(), column(), dt=dt)
+    q = out["quaternion"]
+    assert np.isfinite(q).all() and np.isfinite(out["bias"]).all()
+    assert np.allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-3)
+    assert out["rejected"].any() and not out["rejected"].all()
