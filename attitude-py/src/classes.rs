@@ -72,6 +72,30 @@ fn config_error(e: ConfigError, known: &[&str]) -> PyErr {
     }
 }
 
+/// Applies every `**config` keyword through `set` (TypeError for an unknown one, listing
+/// `known`).
+fn apply_config(
+    config: Option<&Bound<'_, PyDict>>,
+    known: &[&str],
+    mut set: impl FnMut(&str, &Value) -> Result<(), ConfigError>,
+) -> PyResult<()> {
+    if let Some(c) = config {
+        for (k, v) in c.iter() {
+            let name: String = k.extract()?;
+            let val = to_value(&name, &v)?;
+            set(&name, &val).map_err(|e| config_error(e, known))?;
+        }
+    }
+    Ok(())
+}
+
+fn frame_name(f: Frame) -> &'static str {
+    match f {
+        Frame::Ned => "ned",
+        Frame::Enu => "enu",
+    }
+}
+
 /// The shared state of both classes.
 struct Core {
     engine: Box<dyn Engine>,
@@ -277,10 +301,7 @@ macro_rules! common_methods {
             /// The output frame: 'ned' or 'enu'.
             #[getter]
             fn frame(&self) -> &'static str {
-                match self.core.frame {
-                    Frame::Ned => "ned",
-                    Frame::Enu => "enu",
-                }
+                frame_name(self.core.frame)
             }
 
             /// Back to the initial state (same configuration).
@@ -319,14 +340,7 @@ impl PyAhrs {
     fn new(scalar: &str, frame: &str, config: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let (scalar, frame) = (parse_scalar(scalar)?, parse_frame(frame)?);
         let mut spec = AhrsSpec::default();
-        if let Some(c) = config {
-            for (k, v) in c.iter() {
-                let name: String = k.extract()?;
-                let val = to_value(&name, &v)?;
-                spec.set(&name, &val)
-                    .map_err(|e| config_error(e, AHRS_KEYWORDS))?;
-            }
-        }
+        apply_config(config, AHRS_KEYWORDS, |n, v| spec.set(n, v))?;
         let engine = new_ahrs(scalar, &spec, frame).map_err(err)?;
         Ok(PyAhrs {
             core: Core {
@@ -354,10 +368,7 @@ impl PyAhrs {
         format!(
             "attitude.Ahrs(scalar={:?}, frame={:?})",
             self.core.scalar.name(),
-            match self.core.frame {
-                Frame::Ned => "ned",
-                Frame::Enu => "enu",
-            }
+            frame_name(self.core.frame)
         )
     }
 }
@@ -404,14 +415,7 @@ impl PyComplementary {
             },
             overrides: Vec::new(),
         };
-        if let Some(c) = config {
-            for (k, v) in c.iter() {
-                let name: String = k.extract()?;
-                let val = to_value(&name, &v)?;
-                spec.set(&name, &val)
-                    .map_err(|e| config_error(e, CF_KEYWORDS))?;
-            }
-        }
+        apply_config(config, CF_KEYWORDS, |n, v| spec.set(n, v))?;
         let engine = new_complementary(scalar, &spec, frame).map_err(err)?;
         Ok(PyComplementary {
             core: Core {
@@ -437,10 +441,7 @@ impl PyComplementary {
         format!(
             "attitude.ComplementaryFilter(scalar={:?}, frame={:?}, preset={:?})",
             self.core.scalar.name(),
-            match self.core.frame {
-                Frame::Ned => "ned",
-                Frame::Enu => "enu",
-            },
+            frame_name(self.core.frame),
             if self.spec.course {
                 "course"
             } else {
