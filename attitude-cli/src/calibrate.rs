@@ -301,3 +301,112 @@ pub fn misalignment(
     );
     Ok(o)
 }
+
+/// `calibrate gyro-aided --json`: `a` and `b` load into `AhrsConfig::mag_calibration`
+/// (`attitude replay --mag-cal FILE`).
+#[derive(Serialize)]
+struct GyroAidedJson {
+    a: [[f64; 3]; 3],
+    b: [f64; 3],
+    hard_iron: [f64; 3],
+    hard_iron_sigma: [f64; 3],
+    determined: bool,
+}
+
+/// The gyro-aided hard- and soft-iron calibration of the magnetometer of a recording with a
+/// gyroscope (BROAD or course layout; `attitude::calibration::gyro_aided`), as text or JSON:
+/// `x̂ = A x + B`, the hard iron and its standard deviation, and whether the motion determined
+/// it.
+///
+/// # Errors
+/// A message naming the file (unreadable, malformed, no magnetometer, or too few samples).
+pub fn gyro_aided(file: &Path, as_json: bool) -> Result<String, String> {
+    use attitude::calibration::gyro_aided::{calibrate_gyro_aided, GyroMagSample};
+    let name = file.display();
+    let rec = crate::recording::Recording::read_path(file).map_err(|e| format!("{name}: {e}"))?;
+    if !rec.magnetometer {
+        return Err(format!("{name}: the recording has no magnetometer columns"));
+    }
+    let steps = rec.time_steps();
+    let samples: Vec<GyroMagSample<f64>> = rec
+        .samples
+        .iter()
+        .zip(&steps)
+        .skip(1)
+        .filter_map(|(s, &dt)| {
+            s.mag.map(|mag| GyroMagSample {
+                gyr: s.gyro,
+                mag,
+                dt,
+            })
+        })
+        .collect();
+    let e = calibrate_gyro_aided(&samples, 0.04)
+        .map_err(|e| format!("{name}: calibration failed: {e}"))?;
+    let a = Matrix3::from_fn(|i, j| e.calibration.a[i][j]);
+    let b = e.calibration.b;
+    let mut o = String::new();
+    if as_json {
+        let value = GyroAidedJson {
+            a: matrix_rows(&a),
+            b,
+            hard_iron: e.hard_iron,
+            hard_iron_sigma: e.hard_iron_sigma,
+            determined: e.determined,
+        };
+        out!(o, "{}", json(&value)?);
+    } else {
+        out!(
+            o,
+            "gyro-aided calibration of {} ({} samples): x^ = A x + B",
+            name,
+            samples.len()
+        );
+        print_matrix(&mut o, "A", &a);
+        out!(
+            o,
+            "{:>8} [{:>15.9}, {:>15.9}, {:>15.9}]",
+            "B",
+            b[0],
+            b[1],
+            b[2]
+        );
+        let (h, sd) = (e.hard_iron, e.hard_iron_sigma);
+        out!(
+            o,
+            "hard iron b = [{:.6}, {:.6}, {:.6}] +- [{:.6}, {:.6}, {:.6}] (1 sigma){}",
+            h[0],
+            h[1],
+            h[2],
+            sd[0],
+            sd[1],
+            sd[2],
+            if e.determined {
+                ""
+            } else {
+                "; NOT determined (too little rotation)"
+            }
+        );
+    }
+    Ok(o)
+}
+
+/// A known calibration `x̂ = A x + B` from the `a` (3 × 3, row-major) and `b` of a calibrate
+/// JSON (ellipsoid or gyro-aided).
+///
+/// # Errors
+/// A message for malformed JSON, missing keys or non-finite values.
+pub fn parse_calibration_json(
+    text: &str,
+) -> Result<attitude::ahrs::mag_calibration::Calibration<f64>, String> {
+    #[derive(serde::Deserialize)]
+    struct Known {
+        a: [[f64; 3]; 3],
+        b: [f64; 3],
+    }
+    let k: Known = serde_json::from_str(text).map_err(|e| format!("not a calibration: {e}"))?;
+    if !k.a.iter().flatten().chain(&k.b).all(|x| x.is_finite()) {
+        return Err("the calibration has non-finite values".into());
+    }
+    Ok(attitude::ahrs::mag_calibration::Calibration { a: k.a, b: k.b })
+}

@@ -35,7 +35,15 @@ impl<T: Real + 'static> Estimator<T> {
     pub fn ahrs_with_max_dt(max_dt: f64) -> Result<Self, Error> {
         let mut config = AhrsConfig::default();
         config.max_dt = max_dt;
-        Ok(Estimator(Box::new(Ahrs::<T>::new(&config)?)))
+        Self::ahrs_with_config(&config)
+    }
+
+    /// [`Ahrs`] with `config`.
+    ///
+    /// # Errors
+    /// The configuration's error.
+    pub fn ahrs_with_config(config: &AhrsConfig) -> Result<Self, Error> {
+        Ok(Estimator(Box::new(Ahrs::<T>::new(config)?)))
     }
 
     /// The complementary filter with `config`.

@@ -130,6 +130,11 @@ struct ReplayArgs {
     /// Output file (default: standard output); for a folder input, the output folder.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Ahrs magnetometer calibration: a known one (the JSON of `attitude calibrate ellipsoid`
+    /// or `gyro-aided`, x^ = A x + B), or the online calibration `on` or `off` [default: off,
+    /// AhrsConfig's default].
+    #[arg(long, value_name = "FILE.json|on|off")]
+    mag_cal: Option<String>,
 }
 
 #[derive(Args)]
@@ -159,6 +164,16 @@ enum CalibrationMethod {
     },
     /// Misalignment of the secondary sensor (columns 4-6) against the primary (columns 1-3).
     Misalignment(MisalignmentArgs),
+    /// Gyro-aided magnetometer calibration (hard and soft iron) of a recording with a
+    /// gyroscope, in the replay's layouts (CSV or .csv.gz): x^ = A x + B, the hard iron and its
+    /// uncertainty. The JSON loads into `attitude replay --mag-cal`.
+    GyroAided {
+        /// The recording.
+        file: PathBuf,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Args)]
@@ -265,7 +280,23 @@ fn run_study(a: StudyArgs) -> ExitCode {
 }
 
 fn run_replay(a: ReplayArgs) -> ExitCode {
+    let mut ahrs = attitude::ahrs::AhrsConfig::default();
+    match a.mag_cal.as_deref() {
+        None => {}
+        Some("on") => ahrs.mag_online_calibration = true,
+        Some("off") => ahrs.mag_online_calibration = false,
+        Some(file) => {
+            let known = std::fs::read_to_string(file)
+                .map_err(|e| e.to_string())
+                .and_then(|text| calibrate::parse_calibration_json(&text));
+            match known {
+                Ok(k) => ahrs.mag_calibration = Some(k),
+                Err(e) => return fail(&format!("--mag-cal {file}: {e}")),
+            }
+        }
+    }
     let opts = Options {
+        ahrs,
         scalar: a.scalar,
         preset: a.preset,
         no_mag: a.no_mag,
@@ -341,6 +372,7 @@ fn run_calibrate(a: CalibrateArgs) -> ExitCode {
             };
             calibrate::misalignment(&m.file, references, m.iterations, m.solver, m.json)
         }
+        CalibrationMethod::GyroAided { file, json } => calibrate::gyro_aided(&file, json),
     })
 }
 

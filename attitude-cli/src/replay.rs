@@ -14,6 +14,7 @@
 
 use crate::estimators::Estimator;
 use crate::recording::{RecordingError, SampleReader};
+use attitude::ahrs::AhrsConfig;
 use attitude::broad::BroadAccumulator;
 use attitude::filter::Config;
 use attitude::report::{write_decimal, DECIMALS};
@@ -75,6 +76,9 @@ pub struct Options {
     pub frame: Frame,
     /// Override of the longest accepted gap (s).
     pub max_gap: Option<f64>,
+    /// The `Ahrs` configuration (`--mag-cal`: a known magnetometer calibration, the online one
+    /// on or off); its `max_dt` is the gap rule's.
+    pub ahrs: AhrsConfig,
 }
 
 impl Default for Options {
@@ -86,6 +90,7 @@ impl Default for Options {
             euler: false,
             frame: Frame::Ned,
             max_gap: None,
+            ahrs: AhrsConfig::default(),
         }
     }
 }
@@ -334,7 +339,11 @@ fn run_typed<T: Real, R: Read, W: Write>(
     let max_dt = config.max_dt.to_f64();
     let new_estimator = || -> Result<Estimator<T>, ReplayError> {
         match opts.preset {
-            Preset::Ahrs => Estimator::ahrs_with_max_dt(max_dt),
+            Preset::Ahrs => {
+                let mut c = opts.ahrs;
+                c.max_dt = max_dt;
+                Estimator::ahrs_with_config(&c)
+            }
             _ => Estimator::complementary(config),
         }
         .map_err(bad)

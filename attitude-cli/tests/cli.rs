@@ -43,6 +43,7 @@ fn help_on_every_subcommand() {
         &["calibrate", "--help"],
         &["calibrate", "ellipsoid", "--help"],
         &["calibrate", "misalignment", "--help"],
+        &["calibrate", "gyro-aided", "--help"],
         &["eval", "--help"],
     ] {
         let o = attitude(args);
@@ -301,4 +302,89 @@ fn study_json_is_valid_and_names_every_row() {
             "{name}"
         );
     }
+}
+
+/// Issue 13's distortion `m' = S m + b` (`b = [0.20, −0.10, 0.15]·|B|`, `|B|` the mean norm of
+/// the first 2000 readings) applied to the shipped trial 02, written to `path`; returns `b`.
+fn distorted_trial(path: &Path) -> [f64; 3] {
+    use std::io::{BufRead, Write};
+    let f = std::fs::File::open(data("broad/02_undisturbed_slow_rotation_B.csv.gz")).unwrap();
+    let lines: Vec<String> = std::io::BufReader::new(flate2::read::GzDecoder::new(f))
+        .lines()
+        .map(Result::unwrap)
+        .collect();
+    let field = |l: &str| -> Vec<f64> { l.split(',').map(|x| x.parse().unwrap()).collect() };
+    let norms: Vec<f64> = lines[1..2001]
+        .iter()
+        .map(|l| {
+            let v = field(l);
+            (v[7] * v[7] + v[8] * v[8] + v[9] * v[9]).sqrt()
+        })
+        .collect();
+    let norm = norms.iter().sum::<f64>() / norms.len() as f64;
+    let b = [0.20 * norm, -0.10 * norm, 0.15 * norm];
+    let s = [[1.10, 0.05, 0.0], [0.05, 0.92, 0.03], [0.0, 0.03, 1.00]];
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    writeln!(out, "{}", lines[0]).unwrap();
+    for l in &lines[1..] {
+        let mut v = field(l);
+        let m = [v[7], v[8], v[9]];
+        for i in 0..3 {
+            v[7 + i] = s[i][0] * m[0] + s[i][1] * m[1] + s[i][2] * m[2] + b[i];
+        }
+        let text: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+        writeln!(out, "{}", text.join(",")).unwrap();
+    }
+    b
+}
+
+/// The gyro-aided offline calibration on a distorted magnetometer, end to end: its hard iron is
+/// within 2 % of |B| of the truth, and `replay --mag-cal` with its JSON brings the 9D total
+/// back to the undistorted figure (1.309°; 44° uncalibrated) within 0.3°. A bad `--mag-cal`
+/// file exits 1 with a message.
+#[test]
+fn gyro_aided_calibration_loads_into_replay() {
+    let dir = scratch("gyro-aided");
+    let trial = dir.join("02_distorted.csv");
+    let b = distorted_trial(&trial);
+    let norm = (b[0] / 0.20).abs();
+    let o = attitude(&["calibrate", "gyro-aided", "--json", trial.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let hard: Vec<f64> = (0..3)
+        .map(|i| json["hard_iron"][i].as_f64().unwrap())
+        .collect();
+    let error = ((hard[0] - b[0]).powi(2) + (hard[1] - b[1]).powi(2) + (hard[2] - b[2]).powi(2))
+        .sqrt()
+        / norm;
+    println!("hard iron {hard:?}, truth {b:?}: error {error:.4} |B|");
+    assert!(error < 0.02, "hard-iron error {error} |B|");
+    let cal = dir.join("cal.json");
+    std::fs::write(&cal, stdout(&o)).unwrap();
+    let total = |extra: &[&str]| -> f64 {
+        let mut args = vec!["replay", "--scalar", "f32", "--frame", "enu"];
+        args.extend_from_slice(extra);
+        let out = dir.join("estimates.csv");
+        args.extend_from_slice(&["--out", out.to_str().unwrap(), trial.to_str().unwrap()]);
+        let o = attitude(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let e = stderr(&o);
+        let at = e.find("9D total ").expect("BROAD metrics") + 9;
+        e[at..].split(',').next().unwrap().trim().parse().unwrap()
+    };
+    let raw = total(&[]);
+    let calibrated = total(&["--mag-cal", cal.to_str().unwrap()]);
+    println!("9D total: uncalibrated {raw:.3}°, with the gyro-aided calibration {calibrated:.3}°");
+    assert!(raw > 20.0, "the distortion must matter: {raw}");
+    assert!((calibrated - 1.309).abs() < 0.3, "{calibrated}");
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, "{\"a\": [1, 2]}").unwrap();
+    let o = attitude(&[
+        "replay",
+        "--mag-cal",
+        bad.to_str().unwrap(),
+        trial.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--mag-cal"), "{}", stderr(&o));
 }

@@ -34,6 +34,8 @@ struct Input {
     mag_min_rate: Option<Num>,
     correction_interval: Option<Num>,
     known_field: Option<[Num; 3]>,
+    /// The online magnetometer calibration (issue 13) on.
+    mag_online_calibration: bool,
     samples: Vec<ImuSample>,
 }
 
@@ -62,6 +64,7 @@ fn run<T: Real>(inp: &Input) {
         cfg.correction_interval = t.get();
     }
     cfg.mag_field = inp.known_field.map(|f| f.map(|x| x.get()));
+    cfg.mag_online_calibration = inp.mag_online_calibration;
     let mut f = match Ahrs::<T>::new(&cfg) {
         Ok(f) => f,
         Err(e) => {
@@ -112,6 +115,18 @@ fn run<T: Real>(inp: &Input) {
                     b.map(|x| x.to_f64())
                 );
                 assert!(!st.mag_used || mag_seen, "magnetometer used in a 6D stream");
+                let e = f.mag_calibration();
+                let c = &e.calibration;
+                let all =
+                    c.a.iter()
+                        .flatten()
+                        .chain(&c.b)
+                        .chain(&e.hard_iron)
+                        .chain(&e.hard_iron_sigma);
+                assert!(
+                    all.copied().all(|x| x.is_valid()),
+                    "invalid magnetometer calibration {e:?}"
+                );
             }
         }
     }

@@ -3,6 +3,7 @@
 //! checked to be representable: a configuration the type cannot hold is refused with
 //! [`Error::InvalidConfig`]).
 
+use super::mag_calibration::Calibration;
 #[cfg(doc)]
 use super::Ahrs;
 use crate::{Error, Real};
@@ -84,6 +85,20 @@ pub struct AhrsConfig {
     /// (default): the body frame is the sensor frame. A sensor mounted z-up on an FRD body
     /// (x forward, z up) has `M = diag(1, −1, −1)`. Must be a rotation within 1e-6.
     pub mounting: Option<[[f64; 3]; 3]>,
+    /// A known magnetometer calibration `x̂ = A x + B` (the ellipsoid fit's form, e.g.
+    /// `attitude calibrate`'s JSON), applied to every reading in the sensor frame before
+    /// anything else. Default `None`.
+    pub mag_calibration: Option<Calibration<f64>>,
+    /// A known accelerometer calibration `x̂ = A x + B`, applied to every reading in the sensor
+    /// frame; the result is in the unit of [`AhrsConfig::gravity`] (1 for the ellipsoid fit's
+    /// unit norm). Default `None`.
+    pub acc_calibration: Option<Calibration<f64>>,
+    /// Online magnetometer calibration (hard and soft iron, see
+    /// [`mag_calibration`](super::mag_calibration)), learnt from the gyroscope while the
+    /// sensor turns and applied to the heading once determined. Default `false`: it costs
+    /// about +108 host instructions per update while learning (f32 9D), beyond the +10 %
+    /// budget, and it does not yet meet its accuracy targets (docs/accuracy.md).
+    pub mag_online_calibration: bool,
 }
 
 impl Default for AhrsConfig {
@@ -114,6 +129,9 @@ impl Default for AhrsConfig {
             correction_interval: 0.04,
             max_dt: 1.0,
             mounting: None,
+            mag_calibration: None,
+            acc_calibration: None,
+            mag_online_calibration: false,
         }
     }
 }
@@ -160,6 +178,14 @@ pub(super) struct Coeffs<T> {
     /// What [`Estimator::sample_from_f64`] multiplies the accelerometer by: `1` for floats,
     /// `1/gravity` in fixed point (which carries the accelerometer in g).
     pub(super) acc_input_scale: f64,
+    /// [`AhrsConfig::mag_calibration`], [`AhrsConfig::acc_calibration`] in `T` (the
+    /// accelerometer's scaled by `acc_input_scale`, so its output is in the type's unit).
+    pub(super) mag_cal: Option<Calibration<T>>,
+    pub(super) acc_cal: Option<Calibration<T>>,
+    /// [`AhrsConfig::mag_online_calibration`].
+    pub(super) mag_online: bool,
+    /// A known calibration or a mounting rotation is applied to the readings.
+    pub(super) adjust_inputs: bool,
 }
 
 /// `ω₁`, one turn per second (rad/s): [`AhrsConfig::tau_mag`] is the heading time constant at
@@ -187,6 +213,25 @@ fn finite_pos(x: f64) -> Result<f64, Error> {
     } else {
         Err(Error::InvalidConfig)
     }
+}
+
+/// A known calibration in `T`, its output scaled by `scale` (`x̂ = s(A x + B)`; the input is
+/// the reading in the type's unit, which for the accelerometer is the user's times `scale`, so
+/// `A` stays and `B` scales).
+fn known_calibration<T: Real>(
+    k: Option<&Calibration<f64>>,
+    scale: f64,
+) -> Result<Option<Calibration<T>>, Error> {
+    let Some(k) = k else { return Ok(None) };
+    let conv = |x: f64| T::try_from_f64(x).ok_or(Error::InvalidConfig);
+    let mut out = Calibration::<T>::identity();
+    for i in 0..3 {
+        for j in 0..3 {
+            out.a[i][j] = conv(k.a[i][j])?;
+        }
+        out.b[i] = conv(k.b[i] * scale)?;
+    }
+    Ok(Some(out))
 }
 
 /// The mounting matrix in `T`, checked to be a rotation (orthonormal within 1e-6, det > 0).
@@ -286,6 +331,12 @@ impl<T: Real> Coeffs<T> {
             max_dt: conv(finite_pos(cfg.max_dt)?)?,
             mounting: cfg.mounting.as_ref().map(mounting).transpose()?,
             acc_input_scale: g / g_user,
+            mag_cal: known_calibration(cfg.mag_calibration.as_ref(), 1.0)?,
+            acc_cal: known_calibration(cfg.acc_calibration.as_ref(), g / g_user)?,
+            mag_online: cfg.mag_online_calibration,
+            adjust_inputs: cfg.mounting.is_some()
+                || cfg.mag_calibration.is_some()
+                || cfg.acc_calibration.is_some(),
         })
     }
 }

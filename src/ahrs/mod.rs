@@ -107,8 +107,10 @@ mod batch;
 mod config;
 mod heading;
 mod inclination;
+pub mod mag_calibration;
 mod magnetic;
 mod quat;
+pub mod regression;
 mod rest;
 mod strapdown;
 
@@ -118,8 +120,12 @@ use crate::so3::{Euler, Matrix3, Quaternion};
 use crate::{Error, Real};
 pub use config::AhrsConfig;
 use config::Coeffs;
+use mag_calibration::{MagCalibration, MagCalibrationEstimate, MagCalibrationState};
 use magnetic::MagRef;
-use quat::{conj_head, head_cos_sin, head_mul, mat_vec, qmul, qrot, renorm_newton, valid, Q, V};
+use quat::{
+    conj_head, head_cos_sin, head_mul, mat_vec, qmul, qrot, renorm_newton, scale3, sub3, valid, Q,
+    V,
+};
 use strapdown::BlockEnd;
 
 #[derive(Clone, Copy, Debug)]
@@ -169,6 +175,9 @@ pub(super) struct State<T> {
 pub struct Ahrs<T: Real> {
     c: Coeffs<T>,
     s: State<T>,
+    /// The online magnetometer calibration (outside `State`: a correction's roll-back copy
+    /// does not carry it; it learns only after a correction succeeded).
+    cal: MagCalibration<T>,
 }
 
 impl<T: Real> State<T> {
@@ -231,6 +240,26 @@ pub(super) fn running_mean_gain<T: Real>(t: &mut T, dt: T, tau: T) -> T {
     (dt / *t).min(T::one())
 }
 
+/// The applied online calibration on a block's mean field `(unit vector, norm)` in the 6D
+/// frame, at the block's mid orientation `q_mid`: the calibrated `(unit vector, norm)`; the raw
+/// field if the calibration gives no valid value, `None` (no heading correction) for a zero
+/// calibrated field.
+fn calibrated_field<T: Real>(
+    cal: &MagCalibration<T>,
+    raw: &(V<T>, T),
+    q_mid: &Q<T>,
+) -> Option<(V<T>, T)> {
+    let (u, n) = raw;
+    match cal.apply_6d(&scale3(u, *n), q_mid) {
+        Some(v) => {
+            let n = T::hypot3(v[0], v[1], v[2]);
+            let r = T::one() / n;
+            (n > T::zero() && r.is_valid()).then(|| (scale3(&v, r), n))
+        }
+        None => Some(*raw),
+    }
+}
+
 /// A NED vector in the 6D frame: turned by `−δ` about z, `head = (cos δ, sin δ)`.
 #[inline(always)]
 fn to_6d<T: Real>(head: (T, T), v: &V<T>) -> V<T> {
@@ -247,12 +276,15 @@ impl<T: Real> Ahrs<T> {
         Ok(Ahrs {
             s: State::new(&c),
             c,
+            cal: MagCalibration::new(),
         })
     }
 
-    /// Back to the initial state (same configuration).
+    /// Back to the initial state (same configuration; the online magnetometer calibration
+    /// starts afresh too).
     pub fn reset(&mut self) {
         self.s = State::new(&self.c);
+        self.cal = MagCalibration::new();
     }
 
     /// One update: gyroscope `gyr` (rad/s), accelerometer `acc` and optional magnetometer `mag`
@@ -287,14 +319,26 @@ impl<T: Real> Ahrs<T> {
         if dt > self.c.max_dt {
             return Err(Error::InvalidTimeStep);
         }
-        match &self.c.mounting {
-            None => self.step::<true>(&gyr, &acc, mag.as_ref(), dt),
-            Some(m) => {
-                let (g, a) = (mat_vec(m, &gyr), mat_vec(m, &acc));
-                let mg = mag.map(|v| mat_vec(m, &v));
-                self.step::<true>(&g, &a, mg.as_ref(), dt)
-            }
+        if !self.c.adjust_inputs {
+            return self.step::<true>(&gyr, &acc, mag.as_ref(), dt);
         }
+        // the known calibrations in the sensor frame, then the mounting into the body frame (an
+        // invalid result counts as an invalid reading, see above)
+        let c = &self.c;
+        let acc = c.acc_cal.as_ref().map_or(acc, |k| k.apply(&acc));
+        let mag = match &c.mag_cal {
+            Some(k) => mag.map(|m| k.apply(&m)),
+            None => mag,
+        };
+        let (gyr, acc, mag) = match &c.mounting {
+            Some(m) => (
+                mat_vec(m, &gyr),
+                mat_vec(m, &acc),
+                mag.map(|v| mat_vec(m, &v)),
+            ),
+            None => (gyr, acc, mag),
+        };
+        self.step::<true>(&gyr, &acc, mag.as_ref(), dt)
     }
 
     /// A 6D update (no magnetometer): `update(gyr, acc, None, dt)`.
@@ -318,11 +362,20 @@ impl<T: Real> Ahrs<T> {
         // quasi-inertial frame by q_acc* after it.
         let q6 = head_mul(&conj_head(&self.s.head), &x.q);
         let head = head_cos_sin(&self.s.head);
-        let field = self.s.block_mean_field(x, inv, w, head)?;
+        let raw_field = self.s.block_mean_field(x, inv, w, head)?;
         let backup = self.s;
         let c = &self.c;
         let s = &mut self.s;
         let (gyr, a_s, a_i) = s.take_block_means(c, x, inv, w, head);
+        // the online calibration, once applied, corrects the block's mean field (at the
+        // block's mid orientation in the 6D frame)
+        let field = match raw_field {
+            Some(f) if self.cal.is_applied() => {
+                let q_mid = MagCalibration::mid_orientation(&q6, &sub3(&gyr, &s.bias), dt);
+                calibrated_field(&self.cal, &f, &q_mid)
+            }
+            f => f,
+        };
         let rest = s.detect_rest(c, &gyr, &a_s, x.still, dt);
         let qc = s.correct_inclination(c, &a_i, &q6, rest, dt);
         // the new 6D orientation qc ⊗ q_acc ⊗ q_gyr = qc ⊗ q6, and the field in it
@@ -350,6 +403,23 @@ impl<T: Real> Ahrs<T> {
         if !s.is_valid() {
             self.s = backup;
             return Err(Error::Saturated);
+        }
+        // the online calibration learns from the raw mean in the corrected 6D frame, once the
+        // inclination's start-up running mean is over; a calibration that changed a lot resets
+        // the heading's information and the magnetic reference
+        if c.mag_online && s.t_acc_init >= c.tau_acc {
+            if let Some((u, n)) = raw_field {
+                let m = scale3(&u, n);
+                let m = qc.map_or(m, |qc| qrot(&qc, &m));
+                let q_mid = MagCalibration::mid_orientation(&q6, &sub3(&gyr, &backup.bias), dt);
+                if let (_, Some(r)) = self.cal.learn(&m, &q_mid, dt, x.still) {
+                    s.head_t = T::zero();
+                    s.mag_ref = r;
+                    s.mag_ref_valid = true;
+                    s.undist_t = c.mag_min_undist_t;
+                    s.reject_t = T::zero();
+                }
+            }
         }
         Ok(s.status)
     }
@@ -399,6 +469,24 @@ impl<T: Real> Ahrs<T> {
     /// Heading offset `δ` (rad) applied on top of the 6D orientation (rotation about NED z).
     pub fn heading_offset(&self) -> T {
         T::TWO * self.s.head[1].atan2(self.s.head[0])
+    }
+
+    /// The online magnetometer calibration: estimate and uncertainty, in the reading's units
+    /// (after the known [`AhrsConfig::mag_calibration`], if any).
+    pub fn mag_calibration(&self) -> MagCalibrationEstimate<T> {
+        self.cal.estimate()
+    }
+
+    /// The online calibration's state, to save (see [`Ahrs::set_mag_calibration`]).
+    pub fn mag_calibration_state(&self) -> MagCalibrationState<T> {
+        self.cal.state()
+    }
+
+    /// Restores a saved online calibration (e.g. at power-on): when it was determined, it is
+    /// applied from the first block. Error [`Error::NonFinite`] for invalid values (state
+    /// untouched).
+    pub fn set_mag_calibration(&mut self, saved: &MagCalibrationState<T>) -> Result<(), Error> {
+        self.cal.set_state(saved)
     }
 
     /// Sets the gyroscope bias estimate (e.g. from a previous run). Error

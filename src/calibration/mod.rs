@@ -7,6 +7,7 @@
 //!   `x̂ = A x + B` with `|x̂| ≈ 1`.
 
 pub mod ellipsoid;
+pub mod gyro_aided;
 pub mod misalignment;
 
 /// The mean `(1/n) Σ x_k` accumulated in blocks: up to [`BLOCK`] terms are summed unscaled, then

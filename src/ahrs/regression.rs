@@ -1,0 +1,192 @@
+//! [`RecursiveRegression`]: a recursive linear-regression (Kalman) estimator of a constant or
+//! slowly drifting parameter vector, generic over [`Real`] and its size, with fixed-size arrays
+//! (no allocation) and gating hooks.
+//!
+//! # Model
+//! Parameters `x ∈ ℝᴺ` with covariance `P` (a Kalman filter whose state transition is the
+//! identity). A measurement is a group of `M` scalar equations
+//! `y_j = h_jᵀ x + v_j`, `v_j ~ N(0, r)` independent. Between groups the parameters may drift
+//! by a random walk: [`RecursiveRegression::add_process_noise`] adds to `P`'s diagonal.
+//!
+//! # Update (covariance form, sequential)
+//! The `M` equations of a group are processed one after the other (`u = P h`,
+//! `s = hᵀ u + r`, `k = u / s`, `x ← x + k ν`, `P ← P − k uᵀ`, `ν = y − hᵀ x`), which gives the
+//! same result as the joint update. The sum of the normalised sequential innovations,
+//! `d² = Σ ν_j² / s_j`, equals the joint Mahalanobis distance `νᵀ S⁻¹ ν` of the group: the
+//! chi-square gate (`M` degrees of freedom) is applied to it, and a group that fails the gate
+//! leaves the estimator unchanged (all or nothing). `P` is updated symmetrically (the upper
+//! triangle is computed and mirrored) and its diagonal is kept at or above a floor
+//! ([`RecursiveRegression::floor_variances`]; adding a non-negative diagonal keeps a covariance
+//! positive semi-definite). `s` is at least `r`, so nothing divides by zero even when rounding
+//! (fixed point) has cost `P` its definiteness.
+//!
+//! # Gating hooks
+//! The caller decides which groups are informative (its physical gates: disturbance,
+//! excitation) before calling [`RecursiveRegression::update`]; the estimator applies the
+//! statistical gate (chi-square on the innovation) itself and reports the distance.
+//!
+//! # Scaling
+//! The caller chooses the units: in fixed point, parameters, regressors and `P` must stay
+//! well inside the type's range (for `I8F24`, ±128: keep `|x|`, `|h|` of order 1 and
+//! `P ≤ 16`). An update whose result is not valid (an overflow) is discarded.
+//!
+//! Users: the magnetometer calibration ([`super::mag_calibration`]); the gyroscope scale-factor
+//! calibration (issue 17) is meant to reuse it with its own regressor.
+
+// matrices and vectors indexed together: a range loop is the clearest form
+#![allow(clippy::needless_range_loop)]
+
+use crate::Real;
+
+/// Why a measurement group was not used.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rejection<T> {
+    /// The chi-square distance of the group's innovation exceeded the gate (carries it).
+    Outlier(T),
+    /// An input or the result was not a valid number (or beyond the type's range).
+    Invalid,
+}
+
+/// A recursive linear-regression estimator of `N` parameters (see the [module docs](self)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecursiveRegression<T, const N: usize> {
+    estimate: [T; N],
+    covariance: [[T; N]; N],
+}
+
+impl<T: Real, const N: usize> RecursiveRegression<T, N> {
+    /// An estimator at `estimate` with a diagonal covariance `variances`.
+    pub fn new(estimate: [T; N], variances: [T; N]) -> Self {
+        let mut covariance = [[T::zero(); N]; N];
+        for (i, row) in covariance.iter_mut().enumerate() {
+            row[i] = variances[i];
+        }
+        RecursiveRegression {
+            estimate,
+            covariance,
+        }
+    }
+
+    /// An estimator with a full covariance (symmetric positive semi-definite; not checked).
+    pub fn with_covariance(estimate: [T; N], covariance: [[T; N]; N]) -> Self {
+        RecursiveRegression {
+            estimate,
+            covariance,
+        }
+    }
+
+    /// The parameter estimate `x`.
+    pub fn estimate(&self) -> &[T; N] {
+        &self.estimate
+    }
+
+    /// The covariance `P` of the estimate.
+    pub fn covariance(&self) -> &[[T; N]; N] {
+        &self.covariance
+    }
+
+    /// Random-walk drift between groups: `P_ii += q_i`.
+    pub fn add_process_noise(&mut self, noise: &[T; N]) {
+        for i in 0..N {
+            let p = self.covariance[i][i] + noise[i];
+            if p.is_valid() {
+                self.covariance[i][i] = p;
+            }
+        }
+    }
+
+    /// Keeps every variance at or above its floor: `P_ii ← max(P_ii, floor_i)`.
+    pub fn floor_variances(&mut self, floor: &[T; N]) {
+        for i in 0..N {
+            if self.covariance[i][i] < floor[i] {
+                self.covariance[i][i] = floor[i];
+            }
+        }
+    }
+
+    /// The chi-square distance the group would have, without updating: `Σ ν_j²/s_j` of the
+    /// sequential form (equal to `νᵀ S⁻¹ ν`), computed on a copy.
+    pub fn distance<const M: usize>(&self, rows: &[[T; N]; M], y: &[T; M], noise: T) -> Option<T> {
+        let mut copy = *self;
+        copy.sequential(rows, y, noise)
+    }
+
+    /// Updates with the group `y_j = rowsⱼ · x + v_j` (variance `noise` each) unless its
+    /// chi-square distance exceeds `gate`. Returns the distance. On `Err` the estimator is
+    /// unchanged.
+    pub fn update<const M: usize>(
+        &mut self,
+        rows: &[[T; N]; M],
+        y: &[T; M],
+        noise: T,
+        gate: T,
+    ) -> Result<T, Rejection<T>> {
+        let mut next = *self;
+        let d2 = next.sequential(rows, y, noise).ok_or(Rejection::Invalid)?;
+        if !(d2 <= gate) {
+            return Err(Rejection::Outlier(d2));
+        }
+        if !next.is_valid() {
+            return Err(Rejection::Invalid);
+        }
+        *self = next;
+        Ok(d2)
+    }
+
+    /// The sequential scalar updates; `None` when a value is invalid.
+    fn sequential<const M: usize>(
+        &mut self,
+        rows: &[[T; N]; M],
+        y: &[T; M],
+        noise: T,
+    ) -> Option<T> {
+        let zero = T::zero();
+        let mut d2 = zero;
+        for (h, &yj) in rows.iter().zip(y.iter()) {
+            // u = P h, s = hᵀ u + r (at least r), ν = y − hᵀ x
+            let mut u = [zero; N];
+            let mut pred = zero;
+            for i in 0..N {
+                let mut acc = zero;
+                for j in 0..N {
+                    acc += self.covariance[i][j] * h[j];
+                }
+                u[i] = acc;
+                pred += h[i] * self.estimate[i];
+            }
+            let mut s = noise;
+            for i in 0..N {
+                s += h[i] * u[i];
+            }
+            if !(s >= noise) {
+                s = noise;
+            }
+            let nu = yj - pred;
+            let w = nu / s;
+            let term = nu * w;
+            if !w.is_valid() || !term.is_valid() {
+                return None;
+            }
+            d2 += term;
+            for i in 0..N {
+                let k = u[i] / s;
+                self.estimate[i] += k * nu;
+                for j in i..N {
+                    let p = self.covariance[i][j] - k * u[j];
+                    self.covariance[i][j] = p;
+                    self.covariance[j][i] = p;
+                }
+            }
+        }
+        Some(d2)
+    }
+
+    /// Are the estimate and the covariance valid numbers, with non-negative variances?
+    pub fn is_valid(&self) -> bool {
+        let mut ok = T::all_valid(&self.estimate);
+        for (i, row) in self.covariance.iter().enumerate() {
+            ok = ok && T::all_valid(row) && row[i] >= T::zero();
+        }
+        ok
+    }
+}
