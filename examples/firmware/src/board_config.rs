@@ -1,7 +1,10 @@
 //! The board's configuration: loop rate, sensor calibration, mounting. Replace the defaults with
-//! the values measured for your board (the library's calibration module estimates `ACC_CAL` and
-//! `MAG_CAL` from a tumble recording, and the misalignment solver `R_mis`).
+//! the values measured for your board (`attitude calibrate ellipsoid` estimates `ACC_CAL` and
+//! `MAG_CAL` from a tumble recording, `attitude calibrate misalignment` `R_mis`). Whatever
+//! `MAG_CAL` holds, the board also runs the estimator's online magnetometer calibration, which
+//! learns the remaining hard and soft iron while the board turns.
 
+use attitude::ahrs::mag_calibration::Calibration;
 use attitude::so3::{Matrix3, Vector3};
 
 /// Filter rate (Hz): the loop waits on a hardware timer, so `Δt = 1 / LOOP_HZ` exactly.
@@ -46,14 +49,17 @@ fn mat(m: &[[f32; 3]; 3]) -> Matrix3<f32> {
     )
 }
 
-/// `A (raw − b)`.
-pub fn calibrate(c: &Affine, raw: [f32; 3]) -> [f32; 3] {
-    let v = mat(&c.a) * Vector3::new(raw[0] - c.b[0], raw[1] - c.b[1], raw[2] - c.b[2]);
-    [v.x, v.y, v.z]
+/// `c` as the estimator's known calibration `x̂ = A' x + B'`: `A (x − b)` followed by `Mᵀ`
+/// (`M` = `R_mis` for the magnetometer, `I` for the accelerometer), `A' = Mᵀ A`,
+/// `B' = −Mᵀ A b`.
+pub fn known_calibration(c: &Affine, m: &[[f32; 3]; 3]) -> Calibration<f64> {
+    let a = mat(m).transpose() * mat(&c.a);
+    let b = -(a * Vector3::new(c.b[0], c.b[1], c.b[2]));
+    Calibration {
+        a: core::array::from_fn(|i| core::array::from_fn(|j| f64::from(a[(i, j)]))),
+        b: [f64::from(b.x), f64::from(b.y), f64::from(b.z)],
+    }
 }
 
-/// The magnetometer in the accelerometer's axes, `R_misᵀ m` (row-major [`MISALIGNMENT`]).
-pub fn align_magnetometer(m: [f32; 3]) -> [f32; 3] {
-    let v = mat(&MISALIGNMENT).transpose() * Vector3::new(m[0], m[1], m[2]);
-    [v.x, v.y, v.z]
-}
+/// The identity rotation (an accelerometer has no misalignment against itself).
+pub const IDENTITY: [[f32; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];

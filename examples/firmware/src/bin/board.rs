@@ -3,9 +3,10 @@
 //!
 //! Wiring (Arduino header of the Nucleo): BNO055 SCL → D15 (PB8), SDA → D14 (PB9), VIN → 3V3,
 //! GND → GND, ADR low (I2C address 0x28). The BNO055 runs in AMG mode: raw accelerometer,
-//! magnetometer and gyroscope, its own fusion off; every sample goes through the calibration
-//! constants of `board_config` and then through `Ahrs`, whose mounting rotation turns the
-//! sensor axes into the board's FRD axes.
+//! magnetometer and gyroscope, its own fusion off. `Ahrs` takes the readings raw: its
+//! configuration holds the known calibrations of `board_config` (applied in the sensor frame),
+//! the mounting rotation into the board's FRD axes, and the online magnetometer calibration
+//! (hard and soft iron learnt while the board turns; the raw BNO055 magnetometer needs it).
 //!
 //! I2C errors do not halt the board: a failed read skips the sample (the next accepted sample
 //! integrates the whole time since the last one, up to `max_dt`), and after
@@ -87,6 +88,11 @@ fn main() -> ! {
     let mut config = AhrsConfig::default();
     config.gravity = 9.81; // the BNO055's accelerometer reads m/s²
     config.mounting = Some(cfg::BODY_FROM_SENSOR.map(|r| r.map(f64::from)));
+    // the known calibrations (R_mis folded into the magnetometer's), and the online one for
+    // the hard and soft iron the known one does not hold
+    config.acc_calibration = Some(cfg::known_calibration(&cfg::ACC_CAL, &cfg::IDENTITY));
+    config.mag_calibration = Some(cfg::known_calibration(&cfg::MAG_CAL, &cfg::MISALIGNMENT));
+    config.mag_online_calibration = true;
     // `AhrsConfig::default()` is valid for f32 (tested on the host)
     let Ok(mut ahrs) = Ahrs::<f32>::new(&config) else {
         let _ = writeln!(tx, "# invalid filter configuration\r");
@@ -117,8 +123,7 @@ fn main() -> ! {
             continue;
         };
         consecutive = 0;
-        let acc = cfg::calibrate(&cfg::ACC_CAL, v3(a));
-        let mag = cfg::align_magnetometer(cfg::calibrate(&cfg::MAG_CAL, v3(m)));
+        let (acc, mag) = (v3(a), v3(m));
         let gyr = v3(g).map(|x| x.to_radians());
         let gyr = [
             gyr[0] - cfg::GYRO_BIAS[0],
