@@ -23,7 +23,7 @@ pub struct AhrsConfig {
     pub tau_acc: f64,
     /// Heading correction time constant while the sensor turns at one turn per second
     /// (`ω₁` = 2π rad/s; default 9 s). It varies with the rotation rate `|ω|` as
-    /// `τ_mag ω₁ / √(ω₀² + |ω|²)` (see the [module docs](self)): when the sensor turns fast,
+    /// `τ_mag ω₁ / √(ω₀² + |ω|²)` (see the [module docs](super)): when the sensor turns fast,
     /// the heading is averaged over about `τ_mag × 1 turn/s` turns (9).
     pub tau_mag: f64,
     /// The heading's drift floor `ω₀` (default 90 °/s): below this rotation rate the gyroscope

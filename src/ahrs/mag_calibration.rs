@@ -71,23 +71,10 @@
 //! or a later change by more than [`RESET_CHANGE`], resets the heading filter's information
 //! (it re-converges as a running mean) and sets the magnetic reference to the calibrated field.
 //!
-//! # Status (measured, `examples/mag_study`, issue 13's distortion, f32 defaults)
-//! Synthetic tumbling (tests): hard iron within 0.0006 |B|, soft iron within 0.0015, every type;
-//! through `Ahrs`, the heading error after calibration is 0.011° (f32) / 0.028° (I8F24).
-//! BROAD, undistorted: never applied, 9D total 1.309 / 0.689 / 1.577 as before (I8F24 1.310 /
-//! 0.689 / 1.578). Distorted (9D total over the movement phase / its second half; undistorted
-//! 1.309 / 1.636, 0.689 / 0.503, 1.577 / 1.554):
-//! trial 02: 24.1 / 1.57°, applied 28.9 s after motion start, hard iron within 0.6 % of |B|;
-//! trial 16 (translation, little rotation): 19.1 / 1.09°, applied after 18 s, but the full hard
-//! iron is wrong by 28 % (only its heading-relevant part is determined; the soft iron runs
-//! off); trial 29 (a magnet near the path): 27.5 / 3.42°, the magnet partly learnt (12 %).
-//! The whole-phase target (+1° over undistorted) needs the calibration within about 0.1 s of
-//! motion (the error before it is 40–45°), which no causal estimator can deliver from a cold
-//! start; a saved calibration ([`MagCalibration::set_state`]) or the offline fit
-//! (`calibration::gyro_aided`) is applied from the first block.
-//! Cost: about 830 host instructions per block when learning (about +108 per update on trial
-//! 02 in f32), above the +10 % host budget: hence [`super::AhrsConfig::mag_online_calibration`]
-//! is off by default until the cost is cut.
+//! # Status
+//! Default off ([`super::AhrsConfig::mag_online_calibration`]); what it reaches and costs is
+//! measured in `docs/accuracy.md`. A saved calibration ([`MagCalibration::set_state`]) or the
+//! offline fit ([`crate::calibration::gyro_aided`]) is applied from the first block.
 //!
 //! Invalid input leaves the state unchanged; the state never holds an invalid number.
 
