@@ -8,6 +8,25 @@
 //! IMU attitude estimation (an AHRS) generic over its scalar type — `f64`, `f32` and fixed
 //! point — with numerics that are measured and bounded for every type.
 //!
+//! ## Quick example: `Ahrs`
+//! The estimator for real IMUs ([`ahrs::Ahrs`]): samples in, Euler angles out.
+//! ```
+//! use attitude::ahrs::{Ahrs, AhrsConfig};
+//!
+//! let mut ahrs = Ahrs::<f32>::new(&AhrsConfig::default()).unwrap();
+//! // level, at rest, facing magnetic north: gyroscope rad/s, accelerometer m/s² (specific
+//! // force), magnetometer any unit, dt s
+//! let (gyr, acc, mag) = ([0.0; 3], [0.0, 0.0, -9.81], [20.0, 0.0, 40.0]);
+//! for _ in 0..500 {
+//!     ahrs.update(gyr, acc, Some(mag), 0.01).unwrap(); // None: no magnetometer (6D)
+//! }
+//! let e = ahrs.euler(); // yaw, pitch, roll (rad) of the body (FRD; see AhrsConfig::mounting)
+//! assert!(e.yaw.abs() < 1e-5 && e.pitch.abs() < 1e-5 && e.roll.abs() < 1e-5);
+//! ```
+//! Both estimators implement [`Estimator`] (one input type, quaternion / DCM / Euler outputs,
+//! [`Estimator::update_batch`]); [`Estimator::sample_from_f64`] converts readings in the user's
+//! units into the scalar type (fixed point carries the accelerometer in g).
+//!
 //! ## Conventions
 //! * Frames: inertial **NED** (x north, y east, z down); body **FRD** (x nose, y right, z down).
 //! * The DCM `R` maps inertial to body, `v_b = R v_n`; kinematics `Ṙ = −[ω×] R`, `ω` the body
@@ -25,7 +44,7 @@
 //! (aliases [`scalar::I8F24`], [`scalar::I16F16`], [`scalar::I4F28`], [`scalar::I16F48`],
 //! [`scalar::I32F32`]) with an integer CORDIC and square root accurate to ≤ 0.53 LSB.
 //!
-//! ## Quick example
+//! ## The DCM propagator
 //! ```
 //! use attitude::integrate::{Exponential, Propagator, RenormPolicy};
 //! use attitude::scalar::I8F24;
@@ -43,8 +62,13 @@
 //! ```
 //!
 //! ## Features
-//! * `std` (off by default): implements `std::error::Error` for [`Error`]. The library itself is
-//!   `#![no_std]` and has no `unsafe`.
+//! * `mint`: conversions to and from the `mint` interop types (the public `nalgebra` is 0.35;
+//!   a user on another version converts through `mint`).
+//! * `serde`: `Serialize`/`Deserialize` for the configurations, [`Sample`], [`Status`] and
+//!   [`BatchCounts`].
+//! * `std`: kept for compatibility; [`Error`] implements `core::error::Error` without it.
+//!
+//! The library is `#![no_std]` and has no `unsafe`; MSRV Rust 1.93.
 
 pub mod ahrs;
 pub mod broad;

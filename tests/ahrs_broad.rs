@@ -168,3 +168,55 @@ fn taps_of_16_g_keep_every_sample_in_fixed_point() {
         );
     }
 }
+
+/// The mounting rotation (sensor → body) on BROAD's z-up sensor: without it the FRD Euler
+/// angles of the resting start show roll ≈ ±180°; with `M = diag(1, −1, −1)` the body is FRD
+/// and roll is near 0. Oracle: the mounted estimator equals one fed `M v` by hand (f64, to
+/// rounding: 1e-12 on every quaternion component), and a mounting that is not a rotation is
+/// refused.
+#[test]
+fn mounting_rotates_the_sensor_into_the_body() {
+    let rec = load("02_undisturbed_slow_rotation_B");
+    let m = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]];
+    let mut cfg = AhrsConfig::default();
+    cfg.mounting = Some(m);
+    let mut mounted = Ahrs::<f64>::new(&cfg).unwrap();
+    let mut plain = Ahrs::<f64>::new(&AhrsConfig::default()).unwrap();
+    let mut by_hand = Ahrs::<f64>::new(&AhrsConfig::default()).unwrap();
+    let turn = |v: &[f64]| -> [f64; 3] {
+        core::array::from_fn(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
+    };
+    let c = |v: &[f64]| [v[0], v[1], v[2]];
+    for s in rec.imu.iter().take(2000) {
+        mounted
+            .update(c(&s[0..3]), c(&s[3..6]), Some(c(&s[6..9])), rec.dt)
+            .unwrap();
+        plain
+            .update(c(&s[0..3]), c(&s[3..6]), Some(c(&s[6..9])), rec.dt)
+            .unwrap();
+        let (g, a, mg) = (turn(&s[0..3]), turn(&s[3..6]), turn(&s[6..9]));
+        by_hand.update(g, a, Some(mg), rec.dt).unwrap();
+        let (p, q) = (
+            mounted.quaternion().to_array(),
+            by_hand.quaternion().to_array(),
+        );
+        assert!((0..4).all(|k| (p[k] - q[k]).abs() < 1e-12), "{p:?} {q:?}");
+    }
+    let roll_plain = plain.euler().roll.to_degrees();
+    let roll_mounted = mounted.euler().roll.to_degrees();
+    println!("roll: sensor frame {roll_plain:.2}°, mounted {roll_mounted:.2}°");
+    assert!(roll_plain.abs() > 170.0, "{roll_plain}");
+    assert!(roll_mounted.abs() < 10.0, "{roll_mounted}");
+    let mut skew = AhrsConfig::default();
+    skew.mounting = Some([[1.0, 0.1, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+    assert_eq!(
+        Ahrs::<f32>::new(&skew).err(),
+        Some(attitude::Error::InvalidConfig)
+    );
+    let mut mirror = AhrsConfig::default();
+    mirror.mounting = Some([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]);
+    assert_eq!(
+        Ahrs::<f32>::new(&mirror).err(),
+        Some(attitude::Error::InvalidConfig)
+    );
+}
