@@ -59,6 +59,7 @@ impl<T: Real> Sample<T> {
     /// floats; the estimator's [`Estimator::sample_from_f64`] chooses it). Values outside the
     /// type's range become invalid (saturated in fixed point, infinite in floats), so the
     /// estimator treats that sensor as absent for this sample; a NaN stays invalid.
+    #[inline(always)]
     pub fn from_f64(
         gyr: [f64; 3],
         acc: [f64; 3],
@@ -77,10 +78,12 @@ impl<T: Real> Sample<T> {
 
 /// `x` in `T`, or an invalid value of `T` (infinite, or saturated in fixed point) when `x` is
 /// NaN or outside the type's range.
+#[inline(always)]
 fn convert_one<T: Real>(x: f64) -> T {
     T::try_from_f64(x).unwrap_or_else(|| T::from_f64(f64::INFINITY))
 }
 
+#[inline(always)]
 fn convert<T: Real>(v: [f64; 3], scale: f64) -> [T; 3] {
     v.map(|x| convert_one(x * scale))
 }
@@ -180,6 +183,7 @@ pub trait Estimator<T: Real> {
 
     /// A sample from readings in the user's own units (the accelerometer in the unit the
     /// configuration names), converted into `T` (see [`Sample::from_f64`]).
+    #[inline(always)]
     fn sample_from_f64(
         &self,
         gyr: [f64; 3],

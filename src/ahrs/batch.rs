@@ -28,6 +28,7 @@ impl<T: Real> Estimator<T> for Ahrs<T> {
     fn reset(&mut self) {
         Ahrs::reset(self)
     }
+    #[inline(always)]
     fn acc_input_scale(&self) -> f64 {
         self.c.acc_input_scale
     }
