@@ -95,9 +95,8 @@ pub struct AhrsConfig {
     pub acc_calibration: Option<Calibration<f64>>,
     /// Online magnetometer calibration (hard and soft iron, see
     /// [`mag_calibration`](super::mag_calibration)), learnt from the gyroscope while the
-    /// sensor turns and applied to the heading once determined. Default `false`: it costs
-    /// about +108 host instructions per update while learning (f32 9D), beyond the +10 %
-    /// budget, and it does not yet meet its accuracy targets (docs/accuracy.md).
+    /// sensor turns and applied to the heading once determined. Default `false`: its cost
+    /// while learning and its accuracy are not yet within their targets (`docs/accuracy.md`).
     pub mag_online_calibration: bool,
 }
 
