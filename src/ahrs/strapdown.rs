@@ -162,7 +162,9 @@ impl<T: Real> Ahrs<T> {
         let hdt = dt * T::HALF;
         let h = scale3(&sub3(gyr, &self.s.bias), hdt);
         let Some(q) = integrate(&self.s.q, &h) else {
-            return Err(input_error(gyr, acc, mag, dt));
+            // the gyroscope's step cannot be integrated: the sample is rejected whatever its
+            // other readings (NonFinite for an invalid gyroscope, else Saturated)
+            return Err(input_error(gyr, &[T::zero(); 3], None, dt));
         };
         let still = self.s.sample_is_still(&self.c, gyr, acc);
 
