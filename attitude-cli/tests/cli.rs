@@ -388,3 +388,36 @@ fn gyro_aided_calibration_loads_into_replay() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("--mag-cal"), "{}", stderr(&o));
 }
+
+/// The online magnetometer calibration (`replay --mag-cal on`) on the same distorted trial 02:
+/// it is applied during the movement, so the whole-phase 9D total falls well below the
+/// uncalibrated 44° (docs/accuracy.md: 24.1° in f32; issue 13's target, +1° over the
+/// undistorted 1.309°, is not met), and on the undistorted trial it is never applied, so the
+/// figure is exactly the default's.
+#[test]
+fn online_calibration_on_a_distorted_trial() {
+    let dir = scratch("online-calibration");
+    let trial = dir.join("02_distorted.csv");
+    distorted_trial(&trial);
+    let total = |extra: &[&str], file: &str| -> f64 {
+        let mut args = vec!["replay", "--scalar", "f32", "--frame", "enu"];
+        args.extend_from_slice(extra);
+        let out = dir.join("estimates.csv");
+        args.extend_from_slice(&["--out", out.to_str().unwrap(), file]);
+        let o = attitude(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let e = stderr(&o);
+        let at = e.find("9D total ").expect("BROAD metrics") + 9;
+        e[at..].split(',').next().unwrap().trim().parse().unwrap()
+    };
+    let distorted = trial.to_str().unwrap();
+    let (off, on) = (
+        total(&[], distorted),
+        total(&["--mag-cal", "on"], distorted),
+    );
+    let clean = data("broad/02_undisturbed_slow_rotation_B.csv.gz");
+    let (clean_off, clean_on) = (total(&[], &clean), total(&["--mag-cal", "on"], &clean));
+    println!("distorted: off {off:.3}°, online {on:.3}°; undistorted: off {clean_off:.4}°, online {clean_on:.4}°");
+    assert!(off > 40.0 && on < 30.0, "{off} {on}");
+    assert_eq!(clean_off, clean_on);
+}
