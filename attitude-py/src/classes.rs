@@ -324,8 +324,9 @@ macro_rules! common_methods {
 /// tau_bias_motion=60.0, bias_clip=2 deg/s, mag_norm_th=0.1, mag_dip_th=10 deg,
 /// tau_mag_ref=20.0, mag_min_undisturbed_time=0.5, mag_new_time=20.0, mag_new_first_time=5.0,
 /// mag_new_min_gyr=20 deg/s, mag_max_rejection_time=60.0, mag_rejection_factor=2.0,
-/// mag_field=None, correction_interval=0.04), and max_dt=1.0: a step longer than this (s) is
-/// rejected (the Rust replay's gap rule). The `config` property lists the values in force.
+/// mag_field=None, correction_interval=0.04, mounting=None (a 3 x 3 sensor -> body rotation),
+/// mag_online_calibration=False), and max_dt=1.0: a step longer than this (s) is rejected (the
+/// Rust replay's gap rule). The `config` property lists the values in force.
 ///
 /// An unknown keyword raises TypeError; a value the library refuses raises AttitudeError.
 #[pyclass(name = "Ahrs", module = "attitude")]
@@ -361,6 +362,30 @@ impl PyAhrs {
             if let Some(v) = self.spec.get(k) {
                 d.set_item(*k, from_value(py, &v)?)?;
             }
+        }
+        Ok(d)
+    }
+
+    /// The online magnetometer calibration's current estimate (see the keyword
+    /// `mag_online_calibration`): a dict with "a" (3, 3) and "b" (3,) of x^ = A x + B (the form
+    /// `attitude.calibration.ellipsoid` returns), "hard_iron" and "hard_iron_sigma" (3,) in the
+    /// reading's units, and the flags "determined" and "applied".
+    #[getter]
+    fn mag_calibration<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        if let Some(e) = self.core.engine.mag_calibration() {
+            d.set_item(
+                "a",
+                array(py, e.a.iter().flatten().copied().collect(), &[3, 3])?,
+            )?;
+            d.set_item("b", array(py, e.b.to_vec(), &[3])?)?;
+            d.set_item("hard_iron", array(py, e.hard_iron.to_vec(), &[3])?)?;
+            d.set_item(
+                "hard_iron_sigma",
+                array(py, e.hard_iron_sigma.to_vec(), &[3])?,
+            )?;
+            d.set_item("determined", e.determined)?;
+            d.set_item("applied", e.applied)?;
         }
         Ok(d)
     }

@@ -156,6 +156,8 @@ pub const AHRS_KEYWORDS: &[&str] = &[
     "mag_rejection_factor",
     "mag_field",
     "correction_interval",
+    "mounting",
+    "mag_online_calibration",
     "max_dt",
 ];
 
@@ -207,6 +209,26 @@ impl AhrsSpec {
             "mag_rejection_factor" => &mut c.mag_rejection_factor,
             "correction_interval" => &mut c.correction_interval,
             "max_dt" => &mut self.max_dt,
+            "mag_online_calibration" => {
+                c.mag_online_calibration = match v {
+                    Value::Bool(b) => *b,
+                    _ => return Err(ConfigError::BadValue(name.into(), "True or False")),
+                };
+                return Ok(());
+            }
+            "mounting" => {
+                c.mounting = match v {
+                    Value::None => None,
+                    Value::Mat3(m) => Some(*m),
+                    _ => {
+                        return Err(ConfigError::BadValue(
+                            name.into(),
+                            "None or a 3 x 3 rotation matrix (sensor -> body)",
+                        ))
+                    }
+                };
+                return Ok(());
+            }
             "mag_field" => {
                 c.mag_field = match v {
                     Value::None => None,
@@ -258,6 +280,8 @@ impl AhrsSpec {
             "correction_interval" => c.correction_interval,
             "max_dt" => self.max_dt,
             "mag_field" => return Some(c.mag_field.map_or(Value::None, Value::Vec3)),
+            "mounting" => return Some(c.mounting.map_or(Value::None, Value::Mat3)),
+            "mag_online_calibration" => return Some(Value::Bool(c.mag_online_calibration)),
             _ => return None,
         }))
     }
@@ -501,6 +525,25 @@ pub trait Engine: Send + Sync {
     fn status(&self) -> Vec<(&'static str, StatusValue)>;
     /// Back to the initial state.
     fn reset(&mut self);
+    /// The online magnetometer calibration's estimate (`Ahrs` only).
+    fn mag_calibration(&self) -> Option<MagCalibrationValues>;
+}
+
+/// [`attitude::ahrs::mag_calibration::MagCalibrationEstimate`] in `f64`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MagCalibrationValues {
+    /// `A` of `x̂ = A x + B`, row-major.
+    pub a: [[f64; 3]; 3],
+    /// `B`.
+    pub b: [f64; 3],
+    /// The hard iron (reading units).
+    pub hard_iron: [f64; 3],
+    /// Its standard deviation per axis.
+    pub hard_iron_sigma: [f64; 3],
+    /// The calibration is determined.
+    pub determined: bool,
+    /// It is applied to the heading.
+    pub applied: bool,
 }
 
 /// An estimator in scalar type `T`: the per-sample calls and the readouts.
@@ -517,6 +560,9 @@ trait Kernel: Send + Sync {
     fn euler3(&self) -> Result<[f64; 3], Error>;
     fn status_list(&self) -> Vec<(&'static str, StatusValue)>;
     fn reset_state(&mut self);
+    fn mag_calibration(&self) -> Option<MagCalibrationValues> {
+        None
+    }
 }
 
 struct AhrsKernel<T: Real> {
@@ -567,6 +613,18 @@ impl<T: Real + Send + Sync> Kernel for AhrsKernel<T> {
     }
     fn reset_state(&mut self) {
         self.f.reset();
+    }
+    fn mag_calibration(&self) -> Option<MagCalibrationValues> {
+        let e = self.f.mag_calibration();
+        let v = |x: [T; 3]| x.map(|c| c.to_f64());
+        Some(MagCalibrationValues {
+            a: e.calibration.a.map(v),
+            b: v(e.calibration.b),
+            hard_iron: v(e.hard_iron),
+            hard_iron_sigma: v(e.hard_iron_sigma),
+            determined: e.determined,
+            applied: e.applied,
+        })
     }
 }
 
@@ -745,6 +803,9 @@ impl<K: Kernel> Engine for Wrapped<K> {
     }
     fn reset(&mut self) {
         self.k.reset_state();
+    }
+    fn mag_calibration(&self) -> Option<MagCalibrationValues> {
+        self.k.mag_calibration()
     }
 }
 

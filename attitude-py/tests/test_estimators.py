@@ -301,3 +301,29 @@ def test_hostile_inputs_never_raise_mid_batch(cls, scalar):
     assert np.isfinite(q).all() and np.isfinite(out["bias"]).all()
     assert np.allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-3)
     assert out["rejected"].any() and not out["rejected"].all()
+
+
+def test_online_magnetometer_calibration_estimate(trial):
+    """Issue 13's distortion m' = S m + b on the shipped trial, the online calibration on: at
+    the end its hard iron is within 2 % of |B| of the truth and it is applied (measured 0.6 %);
+    off (the default), nothing is learnt; the keywords round-trip through `config`."""
+    gyr, acc, mag = trial["gyr"], trial["acc"], trial["mag"]
+    dt = attitude.dt_from_timestamps(trial["t"])
+    norm = np.linalg.norm(mag[:2000], axis=1).mean()
+    b = np.array([0.20, -0.10, 0.15]) * norm
+    s = np.array([[1.10, 0.05, 0.0], [0.05, 0.92, 0.03], [0.0, 0.03, 1.00]])
+    distorted = mag @ s.T + b
+    on = attitude.Ahrs(scalar="f32", mag_online_calibration=True)
+    on.update_batch(gyr, acc, distorted, dt=dt)
+    e = on.mag_calibration
+    assert e["a"].shape == (3, 3) and e["b"].shape == (3,)
+    assert e["determined"] and e["applied"]
+    assert np.linalg.norm(e["hard_iron"] - b) / norm < 0.02
+    assert np.all(e["hard_iron_sigma"] > 0)
+    off = attitude.Ahrs(scalar="f32")
+    off.update_batch(gyr, acc, distorted, dt=dt)
+    assert not off.mag_calibration["applied"]
+    assert on.config["mag_online_calibration"] is True and off.config["mounting"] is None
+    assert attitude.ComplementaryFilter().config is not None
+    with pytest.raises((TypeError, ValueError)):
+        attitude.Ahrs(mag_online_calibration=1.5)

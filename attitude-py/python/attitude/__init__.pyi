@@ -89,8 +89,14 @@ class Ahrs(_Estimator):
         mag_rejection_factor: float = ...,
         mag_field: Optional[Vec3] = ...,
         correction_interval: float = ...,
+        mounting: Optional[Sequence[Sequence[float]]] = ...,
+        mag_online_calibration: bool = ...,
         max_dt: float = ...,
     ) -> None: ...
+    @property
+    def mag_calibration(self) -> Dict[str, Any]:
+        """The online magnetometer calibration's estimate: "a" (3, 3), "b" (3,) of
+        x^ = A x + B, "hard_iron", "hard_iron_sigma" (3,), "determined", "applied"."""
 
 class ComplementaryFilter(_Estimator):
     """Mahony's explicit complementary filter (the course's), exponential integrator."""
