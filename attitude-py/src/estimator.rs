@@ -565,6 +565,19 @@ trait Kernel: Send + Sync {
     }
 }
 
+/// One sample from readings in their units, converted by the estimator itself.
+#[inline(always)]
+fn step_from_f64<T: Real, E: Estimator<T>>(
+    e: &mut E,
+    g: [f64; 3],
+    a: [f64; 3],
+    m: Option<[f64; 3]>,
+    dt: f64,
+) -> Result<(), Error> {
+    let sample = e.sample_from_f64(g, a, m, dt);
+    e.update_sample(&sample).map(|_| ())
+}
+
 struct AhrsKernel<T: Real> {
     f: Ahrs<T>,
 }
@@ -579,8 +592,7 @@ impl<T: Real + Send + Sync> Kernel for AhrsKernel<T> {
         m: Option<[f64; 3]>,
         dt: f64,
     ) -> Result<(), Error> {
-        let sample = self.f.sample_from_f64(g, a, m, dt);
-        self.f.update_sample(&sample).map(|_| ())
+        step_from_f64(&mut self.f, g, a, m, dt)
     }
     #[inline(always)]
     fn quat(&self) -> [f64; 4] {
@@ -642,8 +654,7 @@ impl<T: Real + Send + Sync> Kernel for CfKernel<T> {
         m: Option<[f64; 3]>,
         dt: f64,
     ) -> Result<(), Error> {
-        let sample = self.f.sample_from_f64(g, a, m, dt);
-        self.f.update_sample(&sample).map(|_| ())
+        step_from_f64(&mut self.f, g, a, m, dt)
     }
     #[inline(always)]
     fn quat(&self) -> [f64; 4] {

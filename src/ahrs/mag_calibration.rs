@@ -83,7 +83,7 @@
 
 use super::quat::{conj, qmul, Q, V};
 use super::regression::{RecursiveRegression, Rejection};
-use crate::so3::sinc_cos_series;
+use crate::so3::{sinc_cos_series, Quaternion};
 use crate::Real;
 
 const SOFT_FROM_START: bool = true;
@@ -259,28 +259,12 @@ fn prior_variances<T: Real>() -> [T; PARAMETERS] {
     [f, f, f, f, f, f, e, e, e, e, e]
 }
 
-/// Rotation matrix (S → 6D, `v₆ = R v_s`) of a unit quaternion, row-major.
+/// Rotation matrix (S → 6D, `v₆ = R v_s`) of a unit quaternion, row-major: the crate's
+/// [`Quaternion::to_rotation_body_to_ned`] as arrays.
 #[inline(always)]
 fn matrix<T: Real>(q: &Q<T>) -> [[T; 3]; 3] {
-    let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
-    let (one, two) = (T::one(), T::TWO);
-    [
-        [
-            one - two * (y * y + z * z),
-            two * (x * y - w * z),
-            two * (x * z + w * y),
-        ],
-        [
-            two * (x * y + w * z),
-            one - two * (x * x + z * z),
-            two * (y * z - w * x),
-        ],
-        [
-            two * (x * z - w * y),
-            two * (y * z + w * x),
-            one - two * (x * x + y * y),
-        ],
-    ]
+    let r = Quaternion::new(q[0], q[1], q[2], q[3]).to_rotation_body_to_ned();
+    core::array::from_fn(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]])
 }
 
 #[inline(always)]

@@ -109,7 +109,7 @@ mod heading;
 mod inclination;
 pub mod mag_calibration;
 mod magnetic;
-mod quat;
+pub(crate) mod quat;
 pub mod regression;
 mod rest;
 mod strapdown;

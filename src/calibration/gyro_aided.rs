@@ -9,6 +9,7 @@
 //! Returns the estimate `x̂ = A x + B` with the hard iron and its standard deviation.
 
 use crate::ahrs::mag_calibration::{MagCalibration, MagCalibrationEstimate};
+use crate::ahrs::quat::qmul;
 use crate::{Error, Real};
 
 /// One sample: gyroscope (rad/s, bias-free as far as known), magnetometer (any unit), `Δt` (s).
@@ -20,15 +21,6 @@ pub struct GyroMagSample<T> {
     pub mag: [T; 3],
     /// Time since the previous sample (s).
     pub dt: T,
-}
-
-fn qmul<T: Real>(a: &[T; 4], b: &[T; 4]) -> [T; 4] {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
 }
 
 fn rotate<T: Real>(q: &[T; 4], v: &[T; 3]) -> [T; 3] {
