@@ -175,6 +175,12 @@ pub trait Estimator<T: Real> {
     /// Back to the initial state (same configuration).
     fn reset(&mut self);
 
+    /// The online gyroscope calibration's estimate, for an estimator that learns one
+    /// ([`crate::ahrs::Ahrs`]); `None` by default.
+    fn gyro_calibration(&self) -> Option<crate::ahrs::gyro_calibration::GyroCalibrationEstimate<T>> {
+        None
+    }
+
     /// The accelerometer scale [`Estimator::sample_from_f64`] applies (`1` by default: the
     /// accelerometer goes in as given).
     fn acc_input_scale(&self) -> f64 {

@@ -9,6 +9,42 @@ use attitude::integrate::Exponential;
 use attitude::so3::{Matrix3, Vector3};
 use attitude::{Error, Real, Status};
 
+/// The online gyroscope calibration's estimate in f64 (see
+/// [`attitude::ahrs::gyro_calibration::GyroCalibrationEstimate`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GyroCalibration {
+    /// The correction `A = I − E` applied to the rate.
+    pub correction: [[f64; 3]; 3],
+    /// `E` (fractions), determined or not.
+    pub estimate: [[f64; 3]; 3],
+    /// Standard deviations of `E`'s entries.
+    pub sigma: [[f64; 3]; 3],
+    /// The entries applied.
+    pub applied: [[bool; 3]; 3],
+}
+
+impl std::fmt::Display for GyroCalibration {
+    /// `gyroscope calibration (percent, ± sigma, * applied): [[..], [..], [..]]`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "gyroscope calibration E [%] (± sigma, * applied): [")?;
+        for i in 0..3 {
+            write!(f, "{}[", if i > 0 { ", " } else { "" })?;
+            for j in 0..3 {
+                write!(
+                    f,
+                    "{}{:+.3}±{:.3}{}",
+                    if j > 0 { ", " } else { "" },
+                    100.0 * self.estimate[i][j],
+                    100.0 * self.sigma[i][j],
+                    if self.applied[i][j] { "*" } else { "" }
+                )?;
+            }
+            write!(f, "]")?;
+        }
+        write!(f, "]")
+    }
+}
+
 /// One of the library's estimators, in the scalar type `T`.
 pub struct Estimator<T: Real>(Box<dyn attitude::Estimator<T>>);
 
@@ -101,6 +137,19 @@ impl<T: Real + 'static> Estimator<T> {
     /// Yaw, pitch and roll in degrees.
     pub fn euler_degrees(&self) -> [f64; 3] {
         self.0.euler().to_degrees_f64()
+    }
+
+    /// The online gyroscope calibration's estimate in f64 (`Ahrs` only): the correction matrix
+    /// applied, the estimate of `E` and its standard deviations (fractions).
+    pub fn gyro_calibration(&self) -> Option<GyroCalibration> {
+        let e = self.0.gyro_calibration()?;
+        let f = |m: [[T; 3]; 3]| m.map(|r| r.map(|x| x.to_f64()));
+        Some(GyroCalibration {
+            correction: f(e.correction),
+            estimate: f(e.estimate),
+            sigma: f(e.sigma),
+            applied: e.applied,
+        })
     }
 
     /// The gyroscope bias estimate (rad/s).

@@ -135,6 +135,12 @@ struct ReplayArgs {
     /// AhrsConfig's default].
     #[arg(long, value_name = "FILE.json|on|off")]
     mag_cal: Option<String>,
+    /// Ahrs gyroscope calibration: a known one (JSON `{"a": [[..]; 3], "b": [..]}`, the rate
+    /// corrected as w^ = A w + B, rad/s), or the online scale-factor and misalignment
+    /// estimation `on` or `off` [default: off, AhrsConfig's default]. The learnt estimate is
+    /// printed at the end.
+    #[arg(long, value_name = "FILE.json|on|off")]
+    gyro_cal: Option<String>,
 }
 
 #[derive(Args)]
@@ -292,6 +298,20 @@ fn run_replay(a: ReplayArgs) -> ExitCode {
             match known {
                 Ok(k) => ahrs.mag_calibration = Some(k),
                 Err(e) => return fail(&format!("--mag-cal {file}: {e}")),
+            }
+        }
+    }
+    match a.gyro_cal.as_deref() {
+        None => {}
+        Some("on") => ahrs.gyro_online_calibration = true,
+        Some("off") => ahrs.gyro_online_calibration = false,
+        Some(file) => {
+            let known = std::fs::read_to_string(file)
+                .map_err(|e| e.to_string())
+                .and_then(|text| calibrate::parse_calibration_json(&text));
+            match known {
+                Ok(k) => ahrs.gyro_calibration = Some(k),
+                Err(e) => return fail(&format!("--gyro-cal {file}: {e}")),
             }
         }
     }

@@ -12,7 +12,7 @@
 //! and its row still gets the current estimate. A malformed file is an error naming the line
 //! (see [`crate::recording`]).
 
-use crate::estimators::Estimator;
+use crate::estimators::{Estimator, GyroCalibration};
 use crate::recording::{RecordingError, SampleReader};
 use attitude::ahrs::AhrsConfig;
 use attitude::broad::BroadAccumulator;
@@ -206,6 +206,8 @@ pub struct Summary {
     pub mag_absent: usize,
     /// The file has magnetometer columns but they were not used (or it has none).
     pub used_mag: bool,
+    /// The online gyroscope calibration learnt by the end of the run (`Ahrs` only).
+    pub gyro_calibration: Option<GyroCalibration>,
 }
 
 /// BROAD RMSEs (deg) over the evaluated rows.
@@ -232,6 +234,9 @@ impl fmt::Display for Summary {
                 b.run[2],
                 b.six_d[2]
             )?;
+        }
+        if let Some(g) = &self.gyro_calibration {
+            writeln!(f, "{g}")?;
         }
         let r = &self.rejected;
         write!(
@@ -440,6 +445,9 @@ fn run_typed<T: Real, R: Read, W: Write>(
         current = next;
     }
     out.flush()?;
+    if opts.ahrs.gyro_online_calibration {
+        summary.gyro_calibration = filter.gyro_calibration();
+    }
     if has_truth {
         let (a, b) = (acc_run.rmse_deg(), acc_6d.rmse_deg());
         summary.broad = Some(BroadMetrics {

@@ -3,6 +3,7 @@
 //! here), so a recording costs what the per-sample path costs without a call per sample, and
 //! its outputs are the per-sample path's bit for bit.
 
+use super::gyro_calibration::GyroCalibrationEstimate;
 use super::{Ahrs, Status};
 use crate::estimator::Estimator;
 use crate::so3::Quaternion;
@@ -27,6 +28,9 @@ impl<T: Real> Estimator<T> for Ahrs<T> {
     }
     fn reset(&mut self) {
         Ahrs::reset(self)
+    }
+    fn gyro_calibration(&self) -> Option<GyroCalibrationEstimate<T>> {
+        Some(Ahrs::gyro_calibration(self))
     }
     #[inline(always)]
     fn acc_input_scale(&self) -> f64 {

@@ -98,6 +98,15 @@ pub struct AhrsConfig {
     /// sensor turns and applied to the heading once determined. Default `false`: its cost
     /// while learning and its accuracy are not yet within their targets (`docs/accuracy.md`).
     pub mag_online_calibration: bool,
+    /// A known gyroscope calibration `ω̂ = A ω + B` (scale and misalignment correction `A`, and
+    /// `B = −A b` for a known bias `b`), rad/s, applied to every reading in the sensor frame
+    /// before integration. Default `None`.
+    pub gyro_calibration: Option<Calibration<f64>>,
+    /// Online estimation of the gyroscope's scale factors and misalignment (see
+    /// [`gyro_calibration`](super::gyro_calibration)) from the inclination's drift while the
+    /// sensor turns, applied per entry once determined. Default `false`: on the shared
+    /// recordings it does not yet reach its targets (`docs/accuracy.md`).
+    pub gyro_online_calibration: bool,
 }
 
 impl Default for AhrsConfig {
@@ -131,6 +140,8 @@ impl Default for AhrsConfig {
             mag_calibration: None,
             acc_calibration: None,
             mag_online_calibration: false,
+            gyro_calibration: None,
+            gyro_online_calibration: false,
         }
     }
 }
@@ -181,6 +192,10 @@ pub(super) struct Coeffs<T> {
     /// accelerometer's scaled by `acc_input_scale`, so its output is in the type's unit).
     pub(super) mag_cal: Option<Calibration<T>>,
     pub(super) acc_cal: Option<Calibration<T>>,
+    /// [`AhrsConfig::gyro_calibration`] in `T`.
+    pub(super) gyr_cal: Option<Calibration<T>>,
+    /// [`AhrsConfig::gyro_online_calibration`].
+    pub(super) gyr_online: bool,
     /// [`AhrsConfig::mag_online_calibration`].
     pub(super) mag_online: bool,
     /// A known calibration or a mounting rotation is applied to the readings.
@@ -333,7 +348,10 @@ impl<T: Real> Coeffs<T> {
             mag_cal: known_calibration(cfg.mag_calibration.as_ref(), 1.0)?,
             acc_cal: known_calibration(cfg.acc_calibration.as_ref(), g / g_user)?,
             mag_online: cfg.mag_online_calibration,
+            gyr_cal: known_calibration(cfg.gyro_calibration.as_ref(), 1.0)?,
+            gyr_online: cfg.gyro_online_calibration,
             adjust_inputs: cfg.mounting.is_some()
+                || cfg.gyro_calibration.is_some()
                 || cfg.mag_calibration.is_some()
                 || cfg.acc_calibration.is_some(),
         })

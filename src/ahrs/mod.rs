@@ -105,6 +105,7 @@
 
 mod batch;
 mod config;
+pub mod gyro_calibration;
 mod heading;
 mod inclination;
 pub mod mag_calibration;
@@ -120,10 +121,12 @@ use crate::so3::{Euler, Matrix3, Quaternion};
 use crate::{Error, Real};
 pub use config::AhrsConfig;
 use config::Coeffs;
+use gyro_calibration::{GyroCalibration, GyroCalibrationEstimate, GyroCalibrationState};
 use mag_calibration::{MagCalibration, MagCalibrationEstimate, MagCalibrationState};
 use magnetic::MagRef;
+use inclination::rot_matrix;
 use quat::{
-    conj_head, head_cos_sin, head_mul, mat_vec, qmul, qrot, renorm_newton, scale3, sub3, valid, Q,
+    conj_head, dot3, head_cos_sin, head_mul, mat_vec, qmul, qrot, renorm_newton, scale3, sub3, valid, Q,
     V,
 };
 use strapdown::BlockEnd;
@@ -178,6 +181,8 @@ pub struct Ahrs<T: Real> {
     /// The online magnetometer calibration (outside `State`: a correction's roll-back copy
     /// does not carry it; it learns only after a correction succeeded).
     cal: MagCalibration<T>,
+    /// The online gyroscope calibration (outside `State` for the same reason).
+    gyro: GyroCalibration<T>,
 }
 
 impl<T: Real> State<T> {
@@ -277,14 +282,16 @@ impl<T: Real> Ahrs<T> {
             s: State::new(&c),
             c,
             cal: MagCalibration::new(),
+            gyro: GyroCalibration::new(),
         })
     }
 
-    /// Back to the initial state (same configuration; the online magnetometer calibration
-    /// starts afresh too).
+    /// Back to the initial state (same configuration; the online calibrations start afresh
+    /// too).
     pub fn reset(&mut self) {
         self.s = State::new(&self.c);
         self.cal = MagCalibration::new();
+        self.gyro = GyroCalibration::new();
     }
 
     /// One update: gyroscope `gyr` (rad/s), accelerometer `acc` and optional magnetometer `mag`
@@ -325,6 +332,7 @@ impl<T: Real> Ahrs<T> {
         // the known calibrations in the sensor frame, then the mounting into the body frame (an
         // invalid result counts as an invalid reading, see above)
         let c = &self.c;
+        let gyr = c.gyr_cal.as_ref().map_or(gyr, |k| k.apply(&gyr));
         let acc = c.acc_cal.as_ref().map_or(acc, |k| k.apply(&acc));
         let mag = match &c.mag_cal {
             Some(k) => mag.map(|m| k.apply(&m)),
@@ -367,6 +375,10 @@ impl<T: Real> Ahrs<T> {
         let c = &self.c;
         let s = &mut self.s;
         let (gyr, a_s, a_i) = s.take_block_means(c, x, inv, w, head);
+        // the block's rotation, and the learnt gyroscope correction of it
+        let theta = scale3(&sub3(&gyr, &s.bias), dt);
+        let q6 = self.gyro.correct_orientation(&q6, &theta);
+        let r6 = rot_matrix(&q6);
         // the online calibration, once applied, corrects the block's mean field (at the
         // block's mid orientation in the 6D frame)
         let field = match raw_field {
@@ -377,7 +389,7 @@ impl<T: Real> Ahrs<T> {
             f => f,
         };
         let rest = s.detect_rest(c, &gyr, &a_s, x.still, dt);
-        let qc = s.correct_inclination(c, &a_i, &q6, rest, dt);
+        let qc = s.correct_inclination(c, &a_i, &r6, rest, dt);
         // the new 6D orientation qc ⊗ q_acc ⊗ q_gyr = qc ⊗ q6, and the field in it
         let q6 = qc.map_or(q6, |qc| qmul(&qc, &q6));
         let (mut mag_disturbed, mut mag_used) = (false, false);
@@ -403,6 +415,12 @@ impl<T: Real> Ahrs<T> {
         if !s.is_valid() {
             self.s = backup;
             return Err(Error::Saturated);
+        }
+        // the gyroscope calibration learns from the specific force in the quasi-inertial frame,
+        // once the inclination's start-up running mean is over (blocks in motion only)
+        if c.gyr_online && s.t_acc_init >= c.tau_acc {
+            let usable = has_force(&a_i);
+            self.gyro.learn(&theta, &r6, &a_i, &s.q_acc, dt, usable);
         }
         // the online calibration learns from the raw mean in the corrected 6D frame, once the
         // inclination's start-up running mean is over; a calibration that changed a lot resets
@@ -489,6 +507,24 @@ impl<T: Real> Ahrs<T> {
         self.cal.set_state(saved)
     }
 
+    /// The online gyroscope calibration: estimate, uncertainty and the applied correction.
+    pub fn gyro_calibration(&self) -> GyroCalibrationEstimate<T> {
+        self.gyro.estimate()
+    }
+
+    /// The online gyroscope calibration's state, to save (see
+    /// [`Ahrs::set_gyro_calibration`]).
+    pub fn gyro_calibration_state(&self) -> GyroCalibrationState<T> {
+        self.gyro.state()
+    }
+
+    /// Restores a saved online gyroscope calibration (e.g. at power-on): its determined
+    /// entries are applied from the next block. Error [`Error::NonFinite`] for invalid values
+    /// (state untouched).
+    pub fn set_gyro_calibration(&mut self, saved: &GyroCalibrationState<T>) -> Result<(), Error> {
+        self.gyro.set_state(saved)
+    }
+
     /// Sets the gyroscope bias estimate (e.g. from a previous run). Error
     /// [`Error::NonFinite`] for an invalid value (state untouched).
     pub fn set_bias(&mut self, bias: [T; 3]) -> Result<(), Error> {
@@ -498,6 +534,15 @@ impl<T: Real> Ahrs<T> {
         self.s.bias = bias;
         Ok(())
     }
+}
+
+/// A block whose mean specific force is below 0.1 g (an absent or unready accelerometer; its
+/// readings enter the block as zero) teaches the gyroscope calibration nothing. Accelerations
+/// are not excluded here: the calibration's window means average them out, and its chi-square
+/// gate rejects what they do not.
+#[inline(always)]
+fn has_force<T: Real>(a_i: &V<T>) -> bool {
+    dot3(a_i, a_i) > T::from_f64(0.01)
 }
 
 fn positive_w<T: Real>(q: Q<T>) -> Quaternion<T> {

@@ -95,6 +95,21 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
         }
     }
 
+    /// Forgets parameter `i` and starts it afresh at `value` with variance `variance`,
+    /// uncorrelated with the others (the marginal of the others is unchanged: their
+    /// covariance keeps what they learnt, with or without the old parameter).
+    pub fn restart_parameter(&mut self, i: usize, value: T, variance: T) {
+        if i >= N {
+            return;
+        }
+        for j in 0..N {
+            self.covariance[i][j] = T::zero();
+            self.covariance[j][i] = T::zero();
+        }
+        self.covariance[i][i] = variance;
+        self.estimate[i] = value;
+    }
+
     /// Keeps every variance at or above its floor: `P_ii ← max(P_ii, floor_i)`.
     pub fn floor_variances(&mut self, floor: &[T; N]) {
         for i in 0..N {

@@ -1,0 +1,227 @@
+//! The online gyroscope calibration (`AhrsConfig::gyro_online_calibration`) and the known one
+//! (`AhrsConfig::gyro_calibration`) on synthetic motion with a known truth.
+//!
+//! The simulator integrates a body rate exactly (f64, 200 Hz) and produces an ideal IMU whose
+//! gyroscope reads `(I + S) ω` (`S` the scale factors and misalignment) and whose
+//! accelerometer reads the specific force `Rᵀ (a_n − g_n)`. The motion turns about horizontal
+//! axes that sweep round the vertical, back and forth (so a scale error and a bias error drift
+//! differently), which observes every entry of `S`.
+
+use attitude::ahrs::gyro_calibration::GyroCalibrationState;
+use attitude::ahrs::mag_calibration::Calibration;
+use attitude::ahrs::{Ahrs, AhrsConfig};
+use attitude::scalar::I8F24;
+use attitude::Real;
+
+const G: f64 = 9.81;
+const RATE: f64 = 200.0;
+
+fn qmul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+fn rot_inv(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+    let c = [q[0], -q[1], -q[2], -q[3]];
+    let p = qmul(qmul(c, [0.0, v[0], v[1], v[2]]), q);
+    [p[1], p[2], p[3]]
+}
+fn exp(w: [f64; 3], dt: f64) -> [f64; 4] {
+    let n = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    let a = n * dt / 2.0;
+    if n == 0.0 {
+        return [1.0, 0.0, 0.0, 0.0];
+    }
+    let s = a.sin() / n;
+    [a.cos(), w[0] * s, w[1] * s, w[2] * s]
+}
+
+/// One synthetic sample: (gyroscope, accelerometer) readings.
+type Reading = ([f64; 3], [f64; 3]);
+
+/// `seconds` of motion (`moving`) or rest, the gyroscope distorted by `I + s`, an extra
+/// specific force `extra(t)` (NED, m/s²) added to the accelerometer.
+fn simulate(
+    seconds: f64,
+    moving: bool,
+    s: [[f64; 3]; 3],
+    extra: impl Fn(f64) -> [f64; 3],
+) -> Vec<Reading> {
+    let dt = 1.0 / RATE;
+    let mut q = [1.0, 0.0, 0.0, 0.0];
+    let mut out = Vec::new();
+    let n = (seconds * RATE) as usize;
+    for k in 0..n {
+        let t = k as f64 * dt;
+        // a horizontal axis sweeping round the vertical, turned back and forth
+        let w_n = if moving {
+            let a = 2.5 * (2.0 * std::f64::consts::PI * 0.3 * t).sin();
+            let b = 0.17 * t;
+            [a * b.cos(), a * b.sin(), 0.6 * (0.11 * t).sin()]
+        } else {
+            [0.0; 3]
+        };
+        let w_b = rot_inv(q, w_n);
+        let e = extra(t);
+        let f_b = rot_inv(q, [e[0], e[1], e[2] - G]);
+        let mut g = [0.0; 3];
+        for i in 0..3 {
+            g[i] = w_b[i] + s[i][0] * w_b[0] + s[i][1] * w_b[1] + s[i][2] * w_b[2];
+        }
+        out.push((g, f_b));
+        q = qmul(q, exp(w_b, dt));
+    }
+    out
+}
+
+fn run<T: Real>(config: &AhrsConfig, data: &[Reading]) -> Ahrs<T> {
+    let mut f = Ahrs::<T>::new(config).unwrap();
+    let dt = T::from_f64(1.0 / RATE);
+    // fixed point carries the accelerometer in g
+    let unit = if T::INVALID_PROPAGATES { 1.0 } else { 1.0 / G };
+    for (g, a) in data {
+        let g = g.map(T::from_f64);
+        let a = a.map(|x| T::from_f64(x * unit));
+        f.update(g, a, None, dt).unwrap();
+    }
+    f
+}
+
+fn online() -> AhrsConfig {
+    let mut c = AhrsConfig::default();
+    c.gyro_online_calibration = true;
+    c
+}
+
+/// `(1 %, −1.5 %, 2 %)` scale factors and ±0.3 % misalignment.
+const S: [[f64; 3]; 3] = [
+    [0.01, 0.003, -0.003],
+    [-0.003, -0.015, 0.003],
+    [0.003, -0.003, 0.02],
+];
+
+/// The correction the estimator should reach, `E = S (I + S)⁻¹`, to first order in `S`
+/// (`S − S²`; the neglected `S³` is below 1e-5).
+fn expected() -> [[f64; 3]; 3] {
+    let mut e = S;
+    for i in 0..3 {
+        for j in 0..3 {
+            let s2: f64 = (0..3).map(|k| S[i][k] * S[k][j]).sum();
+            e[i][j] = S[i][j] - s2;
+        }
+    }
+    e
+}
+
+/// Converges on motion that observes every entry: each entry of `E` within 0.1 % (f32) of
+/// the truth after 400 s, with the reported standard deviation below 0.1 % for the scale
+/// factors (so they are applied). The tolerance: the regression's own noise is the
+/// second-order model error of the window means (well below 0.1 % on this motion); f32's
+/// rounding adds nothing at that level.
+#[test]
+fn converges_to_scale_and_misalignment_f32() {
+    let data = simulate(400.0, true, S, |_| [0.0; 3]);
+    let f = run::<f32>(&online(), &data);
+    let est = f.gyro_calibration();
+    let e = expected();
+    for i in 0..3 {
+        for j in 0..3 {
+            let got = f64::from(est.estimate[i][j]);
+            assert!(
+                (got - e[i][j]).abs() < 0.001,
+                "E[{i}][{j}] = {got:.5}, truth {:.5}; estimate {:?}",
+                e[i][j],
+                est.estimate
+            );
+        }
+        assert!(est.applied[i][i], "scale {i} not applied: {:?}", est.sigma);
+    }
+}
+
+/// At rest, and at rest under a horizontal acceleration (a 2 m/s² shake), nothing is learnt:
+/// the regressor is exactly zero without rotation, so the estimate stays exactly at the prior.
+#[test]
+fn does_not_move_at_rest_or_under_accelerations() {
+    for shake in [0.0, 2.0] {
+        let data = simulate(120.0, false, S, |t| {
+            [shake * (7.0 * t).sin(), shake * (5.0 * t).cos(), 0.0]
+        });
+        let f = run::<f32>(&online(), &data);
+        let est = f.gyro_calibration();
+        assert_eq!(est.estimate, [[0.0; 3]; 3], "shake {shake}");
+        assert_eq!(est.applied, [[false; 3]; 3]);
+        let fixed = run::<I8F24>(&online(), &data);
+        let est = fixed.gyro_calibration();
+        assert!(est.estimate.iter().flatten().all(|x| x.to_f64() == 0.0));
+    }
+}
+
+/// A known calibration `A = (I + S)⁻¹` (rad/s) makes the distorted gyroscope as good as an
+/// ideal one: the orientation after the motion equals the undistorted run's within 0.01°
+/// (f64; the inverse is exact to 1e-12).
+#[test]
+fn known_calibration_undoes_the_distortion() {
+    let inverse = invert(&add_identity(&S));
+    let mut config = AhrsConfig::default();
+    config.gyro_calibration = Some(Calibration {
+        a: inverse,
+        b: [0.0; 3],
+    });
+    let distorted = simulate(60.0, true, S, |_| [0.0; 3]);
+    let clean = simulate(60.0, true, [[0.0; 3]; 3], |_| [0.0; 3]);
+    let a = run::<f64>(&config, &distorted).quaternion();
+    let b = run::<f64>(&AhrsConfig::default(), &clean).quaternion();
+    let dot = (a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z).abs().min(1.0);
+    let angle = 2.0 * dot.acos().to_degrees();
+    assert!(angle < 0.01, "{angle}°");
+    // and without it the distortion matters
+    let c = run::<f64>(&AhrsConfig::default(), &distorted).quaternion();
+    let dot = (c.w * b.w + c.x * b.x + c.y * b.y + c.z * b.z).abs().min(1.0);
+    assert!(2.0 * dot.acos().to_degrees() > 0.1);
+}
+
+/// A saved state restores the estimate; invalid states are refused and leave it unchanged.
+#[test]
+fn state_round_trip_and_invalid_state() {
+    let data = simulate(100.0, true, S, |_| [0.0; 3]);
+    let f = run::<f32>(&online(), &data);
+    let saved = f.gyro_calibration_state();
+    let mut g = Ahrs::<f32>::new(&online()).unwrap();
+    g.set_gyro_calibration(&saved).unwrap();
+    assert_eq!(g.gyro_calibration_state(), saved);
+    assert_eq!(g.gyro_calibration().estimate, f.gyro_calibration().estimate);
+    let mut bad = saved;
+    bad.parameters[4] = f32::NAN;
+    assert!(g.set_gyro_calibration(&bad).is_err());
+    let mut negative: GyroCalibrationState<f32> = saved;
+    negative.variances[0] = -1.0;
+    assert!(g.set_gyro_calibration(&negative).is_err());
+    assert_eq!(g.gyro_calibration_state(), saved);
+}
+
+fn add_identity(s: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut m = *s;
+    for (i, row) in m.iter_mut().enumerate() {
+        row[i] += 1.0;
+    }
+    m
+}
+
+fn invert(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let c = |i: usize, j: usize| {
+        let (a, b) = ((i + 1) % 3, (i + 2) % 3);
+        let (x, y) = ((j + 1) % 3, (j + 2) % 3);
+        m[a][x] * m[b][y] - m[a][y] * m[b][x]
+    };
+    let det: f64 = (0..3).map(|j| m[0][j] * c(0, j)).sum();
+    let mut out = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            out[i][j] = c(j, i) / det;
+        }
+    }
+    out
+}
