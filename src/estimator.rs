@@ -177,7 +177,9 @@ pub trait Estimator<T: Real> {
 
     /// The online gyroscope calibration's estimate, for an estimator that learns one
     /// ([`crate::ahrs::Ahrs`]); `None` by default.
-    fn gyro_calibration(&self) -> Option<crate::ahrs::gyro_calibration::GyroCalibrationEstimate<T>> {
+    fn gyro_calibration(
+        &self,
+    ) -> Option<crate::ahrs::gyro_calibration::GyroCalibrationEstimate<T>> {
         None
     }
 

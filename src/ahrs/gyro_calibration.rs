@@ -52,8 +52,8 @@
 //! below [`DETERMINED_SIGMA`], and is zero before.
 //!
 //! # Gating rule (a pair of windows updates the estimate only if all hold)
-//! 1. **Excitation**: the two windows turned by at least [`MIN_TURN`] together (the L1 norm of
-//!    the block rotations): at rest or under small rotations nothing is learnt.
+//! 1. **Excitation**: the window turned by at least [`MIN_TURN`] (the L1 norm of the block
+//!    rotations): at rest or under small rotations nothing is learnt.
 //! 2. **Clean windows**: every block of both windows passed the caller's test (the inclination
 //!    loop past its start-up, the accelerometer present, no shock).
 //! 3. **Outlier**: the chi-square distance of the two equations (2 degrees of freedom) below
@@ -66,7 +66,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::quat::{qmul, Q, V};
-use super::regression::{Rejection, RecursiveRegression};
+use super::regression::{RecursiveRegression, Rejection};
 use crate::Real;
 
 /// The number of calibration parameters: the 9 entries of the 3 × 3 correction (row-major).
@@ -102,6 +102,9 @@ pub const PROCESS_NOISE: f64 = 0.00003;
 pub const DETERMINED_SIGMA: f64 = 0.001;
 /// The longest segment (rad, an entry of its regressor): fixed point's range.
 pub const SEGMENT_ROTATION: f64 = 60.0;
+/// The least rotation (rad, L1 norm of the block rotations) of a window that updates the
+/// estimate: at rest or under a smaller rotation nothing is learnt.
+pub const MIN_TURN: f64 = 0.1;
 /// Chi-square gate of a window (2 degrees of freedom, 99.9 %).
 pub const CHI_SQUARE_GATE: f64 = 13.8;
 
@@ -150,6 +153,8 @@ struct Window<T> {
     bias_integral: [T; 6],
     /// `∫ f_I dt` (g s), the specific force in the quasi-inertial frame.
     force_integral: V<T>,
+    /// L1 norm of the block rotations (rad).
+    turn: T,
     usable: bool,
 }
 
@@ -217,6 +222,7 @@ impl<T: Real> Window<T> {
             phi_integral: [z; 18],
             bias_integral: [z; 6],
             force_integral: [z; 3],
+            turn: z,
             usable: true,
         }
     }
@@ -295,7 +301,11 @@ impl<T: Real> GyroCalibration<T> {
         let h = T::HALF;
         // the block's rows: the mean of its start and end (the trapezoid rule: exact to
         // Δθ²/12 of the block's rotation); the end alone for the first block
-        let start = if self.rows_known { self.rows_start } else { *r6 };
+        let start = if self.rows_known {
+            self.rows_start
+        } else {
+            *r6
+        };
         self.rows_start = *r6;
         self.rows_known = true;
         let (mut w, mut g) = (self.window, self.segment);
@@ -317,13 +327,15 @@ impl<T: Real> GyroCalibration<T> {
             w.force_integral[i] += force[i] * dt;
         }
         w.duration += dt;
+        w.turn += theta[0].abs() + theta[1].abs() + theta[2].abs();
         w.usable = w.usable && usable;
         let valid = T::all_valid(&g.phi)
             && T::all_valid(&g.bias)
             && T::all_valid(&w.bias_integral)
             && T::all_valid(&w.phi_integral)
             && T::all_valid(&w.force_integral)
-            && w.duration.is_valid();
+            && w.duration.is_valid()
+            && w.turn.is_valid();
         if !valid {
             // an overflow (a window of impossible rotation): start afresh
             self.window = Window::new();
@@ -361,7 +373,8 @@ impl<T: Real> GyroCalibration<T> {
         for k in 0..6 {
             bias[k] = w.bias_integral[k] * inv;
         }
-        let result = if self.segment.active && w.usable {
+        let excited = w.turn >= T::from_f64(MIN_TURN);
+        let result = if self.segment.active && w.usable && excited {
             self.update(&mean, &bias, &force)
         } else {
             None
@@ -374,7 +387,8 @@ impl<T: Real> GyroCalibration<T> {
             self.segment.active = true;
             let v = squared_scaled(PRIOR_OFFSET, EQUATION_SCALE);
             self.regression.restart_parameter(PARAMETERS, T::zero(), v);
-            self.regression.restart_parameter(PARAMETERS + 1, T::zero(), v);
+            self.regression
+                .restart_parameter(PARAMETERS + 1, T::zero(), v);
             self.segment.limit = self.segment_limit();
             let v = squared_scaled(PRIOR_BIAS, 1.0 / BIAS_UNIT);
             for i in PARAMETERS + 2..STATES {
@@ -436,15 +450,11 @@ impl<T: Real> GyroCalibration<T> {
         match next.update(&[h_x, h_y], &y, self.noise, gate) {
             Ok(d2) => {
                 self.regression = next;
-                        self.refresh_applied();
+                self.refresh_applied();
                 Some(d2)
             }
-            Err(Rejection::Outlier(_)) => {
-                        None
-            }
-            Err(Rejection::Invalid) => {
-                None
-            }
+            Err(Rejection::Outlier(_)) => None,
+            Err(Rejection::Invalid) => None,
         }
     }
 

@@ -122,12 +122,12 @@ use crate::{Error, Real};
 pub use config::AhrsConfig;
 use config::Coeffs;
 use gyro_calibration::{GyroCalibration, GyroCalibrationEstimate, GyroCalibrationState};
+use inclination::rot_matrix;
 use mag_calibration::{MagCalibration, MagCalibrationEstimate, MagCalibrationState};
 use magnetic::MagRef;
-use inclination::rot_matrix;
 use quat::{
-    conj_head, dot3, head_cos_sin, head_mul, mat_vec, qmul, qrot, renorm_newton, scale3, sub3, valid, Q,
-    V,
+    conj_head, dot3, head_cos_sin, head_mul, mat_vec, qmul, qrot, renorm_newton, scale3, sub3,
+    valid, Q, V,
 };
 use strapdown::BlockEnd;
 
