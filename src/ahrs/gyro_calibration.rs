@@ -65,7 +65,7 @@
 // the regressor's entries are indexed by row, axis and rate axis together
 #![allow(clippy::needless_range_loop)]
 
-use super::quat::{qmul, Q, V};
+use super::quat::{conj, qmul, qrot, renorm_newton, Q, V};
 use super::regression::{RecursiveRegression, Rejection};
 use crate::Real;
 
@@ -76,9 +76,9 @@ pub const WINDOW: f64 = 1.0;
 /// Initial standard deviation of one equation (the horizontal part of a window's mean specific
 /// force, in g ≈ rad: a velocity change of 0.5 m/s over the window); adapted to the
 /// innovations (see [`GyroCalibration::learn`]) within [`NOISE_MIN`]…[`NOISE_MAX`].
-pub const NOISE: f64 = 0.05;
+pub const NOISE: f64 = 0.02;
 /// Least adapted noise (g): the accelerometer's own noise and the model's second-order terms.
-pub const NOISE_MIN: f64 = 0.005;
+pub const NOISE_MIN: f64 = 0.002;
 /// Largest adapted noise (g).
 pub const NOISE_MAX: f64 = 0.3;
 /// Prior standard deviation of a scale factor (fraction; MEMS data sheets give 1–3 %).
@@ -100,8 +100,13 @@ pub const SEGMENT_DRIFT: f64 = 0.18;
 pub const PROCESS_NOISE: f64 = 0.00003;
 /// A parameter whose standard deviation is below this (fraction) is applied.
 pub const DETERMINED_SIGMA: f64 = 0.001;
+/// A parameter whose standard deviation is below this (fraction) is applied when it is
+/// significant (beyond [`SIGNIFICANCE`] standard deviations from zero).
+pub const SIGNIFICANT_SIGMA: f64 = 0.005;
+/// Standard deviations from zero that make a parameter significant.
+pub const SIGNIFICANCE: f64 = 3.0;
 /// The longest segment (rad, an entry of its regressor): fixed point's range.
-pub const SEGMENT_ROTATION: f64 = 60.0;
+pub const SEGMENT_ROTATION: f64 = 40.0;
 /// The least rotation (rad, L1 norm of the block rotations) of a window that updates the
 /// estimate: at rest or under a smaller rotation nothing is learnt.
 pub const MIN_TURN: f64 = 0.1;
@@ -111,9 +116,26 @@ pub const CHI_SQUARE_GATE: f64 = 13.8;
 /// Parameters in percent, equations scaled by this.
 const PERCENT: f64 = 100.0;
 const EQUATION_SCALE: f64 = 10.0;
-/// The estimator's parameters: the calibration's, then the segment's two gravity offsets and
-/// its three bias errors.
-const STATES: usize = PARAMETERS + 5;
+/// The estimator's parameters: the calibration's, the segment's gravity offset (2) and
+/// velocity change (2), and the bias error (3).
+const STATES: usize = PARAMETERS + 10;
+const OFFSET: usize = PARAMETERS;
+const VELOCITY: usize = PARAMETERS + 2;
+const BIAS: usize = PARAMETERS + 4;
+const LEVER: usize = PARAMETERS + 7;
+/// The unit of the lever arm `ℓ = r/g` (s²: 0.01 s² is about 0.1 m).
+const LEVER_UNIT: f64 = 0.01;
+/// Prior standard deviation of the lever arm (s²; about 0.3 m).
+pub const PRIOR_LEVER: f64 = 0.03;
+/// Random-walk standard deviation of the lever arm per window (s²; about 1 cm): the grip and
+/// the pivot change.
+pub const LEVER_PROCESS_NOISE: f64 = 0.001;
+/// The segment's time integrals are stored times this (fixed point's range).
+const INTEGRAL_SCALE: f64 = 0.125;
+/// The longest segment (s).
+pub const SEGMENT_TIME: f64 = 8.0;
+/// Prior standard deviation of a segment's velocity change (g s: 1 m/s).
+pub const PRIOR_VELOCITY: f64 = 0.1;
 /// The unit of the segment's bias errors (rad/s).
 const BIAS_UNIT: f64 = 0.01;
 /// Prior standard deviation of a segment's bias error (rad/s; about 0.5 °/s).
@@ -143,33 +165,45 @@ pub struct GyroCalibrationEstimate<T> {
     pub applied: [[bool; 3]; 3],
 }
 
-/// The sums over the current window.
+/// The current window: the span after which the segment's sums are one measurement.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Window<T> {
     duration: T,
-    /// `∫ (Φ(t) − Φ(segment start)) dt` over the window.
-    phi_integral: [T; 18],
-    /// `∫ (Φ_b(t) − Φ_b(segment start)) dt`, the bias regressor's.
-    bias_integral: [T; 6],
-    /// `∫ f_I dt` (g s), the specific force in the quasi-inertial frame.
-    force_integral: V<T>,
     /// L1 norm of the block rotations (rad).
     turn: T,
     usable: bool,
 }
 
-/// The current segment: the windows whose gravity offset is one pair of parameters.
+/// The current segment: the measurements that share one gravity offset and one velocity.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Segment<T> {
-    /// `Φ(t) − Φ(start)`, horizontal rows of the 6D frame (row 0: entries 0..9, row 1: 9..18).
+    /// Time since the start (s).
+    elapsed: T,
+    /// `Φ(t) − Φ(start)` on the segment's two axes (row 0: entries 0..9, row 1: 9..18).
     phi: [T; 18],
-    /// `Φ_b(t) − Φ_b(start)`, `Φ_b = ∫ R₆ dt` (horizontal rows): a bias error's drift.
+    /// `∫ (Φ − Φ(start)) dt` since the start, times [`INTEGRAL_SCALE`].
+    phi_integral: [T; 18],
+    /// `Φ_b(t) − Φ_b(start)`, `Φ_b = ∫ aᵣᵀ R dt`: a bias error's drift.
     bias: [T; 6],
-    /// The horizontal rows of the inclination rotation (quasi-inertial → 6D) at the start:
-    /// the fixed axes the windows' specific force is projected on.
-    axes: [T; 6],
+    /// Its integral since the start, times [`INTEGRAL_SCALE`].
+    bias_integral: [T; 6],
+    /// `c(t) − c(start)`, `c = ∫ aᵣᵀ R Ê ω_m dt` with the linearisation point `Ê` of each
+    /// block.
+    predicted: [T; 2],
+    /// Its integral since the start, times [`INTEGRAL_SCALE`].
+    predicted_integral: [T; 2],
+    /// `∫ f dt` since the start (g s), the specific force in the learning frame.
+    force_integral: V<T>,
+    /// The two horizontal axes (learning frame) the drift is projected on, fixed at the start.
+    axes: [V<T>; 2],
+    /// The axes in the sensor frame at the end of the last block (for the trapezoid rule).
+    axes_sensor: [V<T>; 2],
     /// The rotation (an entry of `phi`, rad) at which the segment ends.
     limit: T,
+    /// `aᵣ(sensor) × ω` at the start: the lever arm's velocity regressor then.
+    lever_start: [V<T>; 2],
+    /// The same at the end of the last block.
+    lever_now: [V<T>; 2],
     active: bool,
 }
 
@@ -182,12 +216,14 @@ pub struct GyroCalibration<T: Real> {
     /// `E` applied (fraction, row-major), zero where not determined.
     applied: [T; PARAMETERS],
     any_applied: bool,
+    /// The learning frame against the estimator's quasi-inertial frame: the learning frame
+    /// integrates the gyroscope corrected by the whole estimate (the linearisation point), the
+    /// estimator's by the applied entries only.
+    learning: Q<T>,
+    /// The mean rate of the last block (rad/s).
+    rate: V<T>,
     window: Window<T>,
     segment: Segment<T>,
-    /// The horizontal rows at the end of the last block (the start of the next), and whether
-    /// they are known.
-    rows_start: [T; 6],
-    rows_known: bool,
 }
 
 impl<T: Real> Default for GyroCalibration<T> {
@@ -206,10 +242,15 @@ fn prior_variances<T: Real>() -> [T; STATES] {
     v[0] = s;
     v[4] = s;
     v[8] = s;
-    v[PARAMETERS] = squared_scaled(PRIOR_OFFSET, EQUATION_SCALE);
-    v[PARAMETERS + 1] = v[PARAMETERS];
-    for i in PARAMETERS + 2..STATES {
-        v[i] = squared_scaled(PRIOR_BIAS, 1.0 / BIAS_UNIT);
+    v[OFFSET] = squared_scaled(PRIOR_OFFSET, EQUATION_SCALE);
+    v[OFFSET + 1] = v[OFFSET];
+    v[VELOCITY] = squared_scaled(PRIOR_VELOCITY, EQUATION_SCALE);
+    v[VELOCITY + 1] = v[VELOCITY];
+    for x in v.iter_mut().skip(BIAS).take(3) {
+        *x = squared_scaled(PRIOR_BIAS, 1.0 / BIAS_UNIT);
+    }
+    for x in v.iter_mut().skip(LEVER) {
+        *x = squared_scaled(PRIOR_LEVER, 1.0 / LEVER_UNIT);
     }
     v
 }
@@ -219,34 +260,85 @@ impl<T: Real> Window<T> {
         let z = T::zero();
         Window {
             duration: z,
-            phi_integral: [z; 18],
-            bias_integral: [z; 6],
-            force_integral: [z; 3],
             turn: z,
             usable: true,
         }
     }
 }
 
+impl<T: Real> Segment<T> {
+    fn new(
+        axes: [V<T>; 2],
+        axes_sensor: [V<T>; 2],
+        limit: T,
+        lever: [V<T>; 2],
+        active: bool,
+    ) -> Self {
+        let z = T::zero();
+        Segment {
+            elapsed: z,
+            phi: [z; 18],
+            phi_integral: [z; 18],
+            bias: [z; 6],
+            bias_integral: [z; 6],
+            predicted: [z; 2],
+            predicted_integral: [z; 2],
+            force_integral: [z; 3],
+            axes,
+            axes_sensor,
+            limit,
+            lever_start: lever,
+            lever_now: lever,
+            active,
+        }
+    }
+
+    fn is_valid(&self) -> bool {
+        T::all_valid(&self.phi)
+            && T::all_valid(&self.phi_integral)
+            && T::all_valid(&self.bias)
+            && T::all_valid(&self.bias_integral)
+            && T::all_valid(&self.predicted)
+            && T::all_valid(&self.predicted_integral)
+            && T::all_valid(&self.force_integral)
+            && self.elapsed.is_valid()
+    }
+}
+
+/// `a × b`.
+#[inline(always)]
+fn cross<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// `M v` for a row-major 3 × 3 matrix stored flat.
+#[inline(always)]
+fn flat_mat_vec<T: Real>(m: &[T], v: &V<T>) -> V<T> {
+    [
+        m[0] * v[0] + m[1] * v[1] + m[2] * v[2],
+        m[3] * v[0] + m[4] * v[1] + m[5] * v[2],
+        m[6] * v[0] + m[7] * v[1] + m[8] * v[2],
+    ]
+}
+
 impl<T: Real> GyroCalibration<T> {
     /// No calibration learnt: the prior (zero, [`PRIOR_SCALE`], [`PRIOR_MISALIGNMENT`]).
     pub fn new() -> Self {
         let z = T::zero();
+        let one = T::one();
         GyroCalibration {
             regression: RecursiveRegression::new([z; STATES], prior_variances()),
             noise: squared_scaled(NOISE, EQUATION_SCALE),
             applied: [z; PARAMETERS],
             any_applied: false,
+            learning: [one, z, z, z],
+            rate: [z; 3],
             window: Window::new(),
-            segment: Segment {
-                phi: [z; 18],
-                bias: [z; 6],
-                axes: [z; 6],
-                limit: z,
-                active: false,
-            },
-            rows_start: [z; 6],
-            rows_known: false,
+            segment: Segment::new([[z; 3]; 2], [[z; 3]; 2], z, [[z; 3]; 2], false),
         }
     }
 
@@ -258,17 +350,11 @@ impl<T: Real> GyroCalibration<T> {
         if !self.any_applied {
             return *q;
         }
-        let e = &self.applied;
-        let mut u = [T::zero(); 3];
-        for i in 0..3 {
-            u[i] = -(e[3 * i] * theta[0] + e[3 * i + 1] * theta[1] + e[3 * i + 2] * theta[2]);
-        }
+        let u = flat_mat_vec(&self.applied, theta);
+        let u = [-u[0], -u[1], -u[2]];
         let h = T::HALF;
-        let v = [
-            u[0] - h * (theta[1] * u[2] - theta[2] * u[1]),
-            u[1] - h * (theta[2] * u[0] - theta[0] * u[2]),
-            u[2] - h * (theta[0] * u[1] - theta[1] * u[0]),
-        ];
+        let c = cross(theta, &u);
+        let v = [u[0] - h * c[0], u[1] - h * c[1], u[2] - h * c[2]];
         let r = qmul(q, &[T::one(), v[0] * h, v[1] * h, v[2] * h]);
         if T::all_valid(&r) {
             r
@@ -277,167 +363,226 @@ impl<T: Real> GyroCalibration<T> {
         }
     }
 
-    /// One correction block: its rotation `theta` (rad, bias-corrected, sensor frame, the
-    /// learnt correction not applied), the two horizontal rows `r6` of the rotation sensor → 6D
-    /// frame at its end, the block's mean specific force `force` in the quasi-inertial frame
-    /// (g), its duration `dt`, whether the block is `usable` (gate 2), and the inclination
-    /// rotation `q_acc` (quasi-inertial → 6D) after its correction. Returns the chi-square
-    /// distance of a window that updated the estimate, `None` otherwise.
+    /// One correction block: its rotation `theta` (rad, bias-corrected, sensor frame, no
+    /// calibration applied), the estimator's 6D orientation `q6` at its end (the applied
+    /// correction included), the inclination rotation before (`q_acc`, quasi-inertial → 6D,
+    /// the one `force` was rotated with) and after the block's correction (`q_acc_next`), the
+    /// block's mean specific force `force` in the quasi-inertial frame (g), its duration `dt`
+    /// and whether it is `usable` (gate 2). Returns the chi-square distance of a window that
+    /// updated the estimate, `None` otherwise.
+    #[allow(clippy::too_many_arguments)]
     pub fn learn(
         &mut self,
         theta: &V<T>,
-        r6: &[T; 6],
-        force: &V<T>,
+        q6: &Q<T>,
         q_acc: &Q<T>,
+        q_acc_next: &Q<T>,
+        force: &V<T>,
         dt: T,
         usable: bool,
     ) -> Option<T> {
-        let ok = T::all_valid(theta) && T::all_valid(r6) && T::all_valid(force) && dt.is_valid();
+        let ok = T::all_valid(theta) && T::all_valid(q6) && T::all_valid(force) && dt.is_valid();
         if !ok {
             self.window.usable = false;
-            self.rows_known = false;
             return None;
         }
         let h = T::HALF;
-        // the block's rows: the mean of its start and end (the trapezoid rule: exact to
-        // Δθ²/12 of the block's rotation); the end alone for the first block
-        let start = if self.rows_known {
-            self.rows_start
-        } else {
-            *r6
-        };
-        self.rows_start = *r6;
-        self.rows_known = true;
-        let (mut w, mut g) = (self.window, self.segment);
+        // the learning frame: its rotation against the quasi-inertial frame grows by the
+        // difference of the two corrections, δ = (E_applied − Ê) θ, at the block's mid-point
+        let estimate = self.linearisation_point();
+        let mut delta = flat_mat_vec(&self.applied, theta);
+        let predicted_body = flat_mat_vec(&estimate, theta);
+        for i in 0..3 {
+            delta[i] -= predicted_body[i];
+        }
+        let c = cross(theta, &delta);
+        let delta_end = [
+            delta[0] - h * c[0],
+            delta[1] - h * c[1],
+            delta[2] - h * c[2],
+        ];
+        let q_gyr = qmul(&conj(q_acc), q6);
+        let w = qrot(&q_gyr, &delta_end);
+        let mut learning = qmul(&self.learning, &[T::one(), w[0] * h, w[1] * h, w[2] * h]);
+        renorm_newton(&mut learning);
+        let q_learning = qmul(&learning, &q_gyr);
+        let f = qrot(&learning, force);
+        let (mut wn, mut g) = (self.window, self.segment);
+        let back = conj(&q_learning);
+        let axes_end = [qrot(&back, &g.axes[0]), qrot(&back, &g.axes[1])];
+        // integrals by the trapezoid rule over the block, scaled into fixed point's range
+        let hi = dt * h * T::from_f64(INTEGRAL_SCALE);
         for r in 0..2 {
+            // the block's axis in the sensor frame: the trapezoid of its start and end (exact
+            // to Δθ²/12 of the block's rotation)
+            let mut axis = [T::zero(); 3];
             for i in 0..3 {
-                let rr = (start[3 * r + i] + r6[3 * r + i]) * h;
-                let d = rr * dt;
-                w.bias_integral[3 * r + i] += (g.bias[3 * r + i] + d * h) * dt;
-                g.bias[3 * r + i] += d;
+                axis[i] = (g.axes_sensor[r][i] + axes_end[r][i]) * h;
+            }
+            for i in 0..3 {
                 for j in 0..3 {
                     let k = 9 * r + 3 * i + j;
-                    let d = rr * theta[j];
-                    w.phi_integral[k] += (g.phi[k] + d * h) * dt;
-                    g.phi[k] += d;
+                    let before = g.phi[k];
+                    g.phi[k] += axis[i] * theta[j];
+                    g.phi_integral[k] += (before + g.phi[k]) * hi;
                 }
+                let k = 3 * r + i;
+                let before = g.bias[k];
+                g.bias[k] += axis[i] * dt;
+                g.bias_integral[k] += (before + g.bias[k]) * hi;
             }
+            let before = g.predicted[r];
+            g.predicted[r] += axis[0] * predicted_body[0]
+                + axis[1] * predicted_body[1]
+                + axis[2] * predicted_body[2];
+            g.predicted_integral[r] += (before + g.predicted[r]) * hi;
         }
+        g.axes_sensor = axes_end;
+        // the block's mean rate, for the lever arm's velocity ω × r at the block's end
+        let inv_dt = T::one() / dt;
+        let rate = [theta[0] * inv_dt, theta[1] * inv_dt, theta[2] * inv_dt];
+        g.lever_now = [cross(&axes_end[0], &rate), cross(&axes_end[1], &rate)];
         for i in 0..3 {
-            w.force_integral[i] += force[i] * dt;
+            g.force_integral[i] += f[i] * dt;
         }
-        w.duration += dt;
-        w.turn += theta[0].abs() + theta[1].abs() + theta[2].abs();
-        w.usable = w.usable && usable;
-        let valid = T::all_valid(&g.phi)
-            && T::all_valid(&g.bias)
-            && T::all_valid(&w.bias_integral)
-            && T::all_valid(&w.phi_integral)
-            && T::all_valid(&w.force_integral)
-            && w.duration.is_valid()
-            && w.turn.is_valid();
+        g.elapsed += dt;
+        wn.duration += dt;
+        wn.turn += theta[0].abs() + theta[1].abs() + theta[2].abs();
+        wn.usable = wn.usable && usable && g.active;
+        let valid = g.is_valid()
+            && T::all_valid(&g.lever_now[0])
+            && T::all_valid(&g.lever_now[1])
+            && T::all_valid(&learning)
+            && wn.duration.is_valid()
+            && wn.turn.is_valid();
         if !valid {
             // an overflow (a window of impossible rotation): start afresh
             self.window = Window::new();
             self.segment.active = false;
-            self.segment.phi = [T::zero(); 18];
-            self.segment.bias = [T::zero(); 6];
             return None;
         }
-        self.window = w;
+        self.learning = learning;
+        self.rate = rate;
+        self.window = wn;
         self.segment = g;
-        if w.duration >= T::from_f64(WINDOW) {
-            self.close_window(q_acc)
+        if wn.duration >= T::from_f64(WINDOW) {
+            self.close_window(q_acc_next, &q_learning)
         } else {
             None
         }
     }
 
-    /// The window is complete: it updates the estimate if it passes the gates; the segment
-    /// restarts after it if it was not usable or its rotation reached [`SEGMENT_ROTATION`].
-    fn close_window(&mut self, q_acc: &Q<T>) -> Option<T> {
+    /// The whole estimate `Ê` (fraction, row-major): the learning frame's correction.
+    fn linearisation_point(&self) -> [T; PARAMETERS] {
+        let x = self.regression.estimate();
+        let to_fraction = T::from_f64(1.0 / PERCENT);
+        let mut e = [T::zero(); PARAMETERS];
+        for k in 0..PARAMETERS {
+            e[k] = x[k] * to_fraction;
+        }
+        e
+    }
+
+    /// The window is complete: it updates the estimate if it passes the gates; a new segment
+    /// starts after it if it was not usable, the segment's rotation reached its limit, or no
+    /// segment was running.
+    fn close_window(&mut self, q_acc: &Q<T>, q_learning: &Q<T>) -> Option<T> {
         let w = self.window;
         self.window = Window::new();
-        let inv = T::one() / w.duration;
-        let mut mean = [T::zero(); 18];
-        for k in 0..18 {
-            mean[k] = w.phi_integral[k] * inv;
-        }
-        let force = [
-            w.force_integral[0] * inv,
-            w.force_integral[1] * inv,
-            w.force_integral[2] * inv,
-        ];
-        let ended = !w.usable || g_exceeds(&self.segment.phi, self.segment.limit);
-        let mut bias = [T::zero(); 6];
-        for k in 0..6 {
-            bias[k] = w.bias_integral[k] * inv;
-        }
         let excited = w.turn >= T::from_f64(MIN_TURN);
         let result = if self.segment.active && w.usable && excited {
-            self.update(&mean, &bias, &force)
+            self.update()
         } else {
             None
         };
-        if ended || !self.segment.active {
-            // a new segment from here: Φ relative to now, new axes, a new gravity offset
-            self.segment.phi = [T::zero(); 18];
-            self.segment.bias = [T::zero(); 6];
-            self.segment.axes = super::inclination::rot_matrix(q_acc);
-            self.segment.active = true;
-            let v = squared_scaled(PRIOR_OFFSET, EQUATION_SCALE);
-            self.regression.restart_parameter(PARAMETERS, T::zero(), v);
-            self.regression
-                .restart_parameter(PARAMETERS + 1, T::zero(), v);
-            self.segment.limit = self.segment_limit();
-            let v = squared_scaled(PRIOR_BIAS, 1.0 / BIAS_UNIT);
-            for i in PARAMETERS + 2..STATES {
-                self.regression.restart_parameter(i, T::zero(), v);
-            }
+        let g = &self.segment;
+        let ended =
+            !w.usable || g_exceeds(&g.phi, g.limit) || !(g.elapsed < T::from_f64(SEGMENT_TIME));
+        if ended || !g.active {
+            self.start_segment(q_acc, q_learning);
         }
         result
     }
 
-    /// The window's two equations: its mean specific force projected on the segment's axes,
-    /// `y_x = o_x − (Φ̄ p)_y`, `y_y = o_y + (Φ̄ p)_x`, the applied `E` added back.
-    fn update(&mut self, mean: &[T; 18], bias: &[T; 6], force: &V<T>) -> Option<T> {
-        let a = &self.segment.axes;
-        let y_x = a[0] * force[0] + a[1] * force[1] + a[2] * force[2];
-        let y_y = a[3] * force[0] + a[4] * force[1] + a[5] * force[2];
+    /// A new segment at the end of a block: the axes are the 6D frame's horizontal ones in the
+    /// learning frame (`q_acc` the inclination rotation after the block's correction,
+    /// `q_learning` the rotation sensor → learning frame), a new gravity offset, the rotation
+    /// limit from the current uncertainty.
+    fn start_segment(&mut self, q_acc: &Q<T>, q_learning: &Q<T>) {
+        let z = T::zero();
+        let one = T::one();
+        let to_learning = qmul(&self.learning, &conj(q_acc));
+        let axes = [
+            qrot(&to_learning, &[one, z, z]),
+            qrot(&to_learning, &[z, one, z]),
+        ];
+        let back = conj(q_learning);
+        let sensor = [qrot(&back, &axes[0]), qrot(&back, &axes[1])];
+        // the rate of the last block, in the new axes
+        let rate = self.segment_rate();
+        let lever = [cross(&sensor[0], &rate), cross(&sensor[1], &rate)];
+        self.segment = Segment::new(axes, sensor, self.segment_limit(), lever, true);
+        let v = squared_scaled(PRIOR_OFFSET, EQUATION_SCALE);
+        self.regression.restart_parameter(OFFSET, z, v);
+        self.regression.restart_parameter(OFFSET + 1, z, v);
+        let v = squared_scaled(PRIOR_VELOCITY, EQUATION_SCALE);
+        self.regression.restart_parameter(VELOCITY, z, v);
+        self.regression.restart_parameter(VELOCITY + 1, z, v);
+    }
+
+    /// The measurement at the end of a window: the integral of the specific force since the
+    /// segment's start on its axes, `y_x = o_x T + v_x − (Ψ p)_y + …`,
+    /// `y_y = o_y T + v_y + (Ψ p)_x + …` (`Ψ = ∫ Φ dt`, `T` the time since the start, `v` the
+    /// velocity change, `…` the bias error's drift), the drift the linearisation points
+    /// predicted added back.
+    fn update(&mut self) -> Option<T> {
+        let g = &self.segment;
+        let a = &g.axes;
+        let unscale = T::from_f64(1.0 / INTEGRAL_SCALE);
+        let f = &g.force_integral;
+        let p = &g.predicted_integral;
+        let y_x = a[0][0] * f[0] + a[0][1] * f[1] + a[0][2] * f[2] - p[1] * unscale;
+        let y_y = a[1][0] * f[0] + a[1][1] * f[1] + a[1][2] * f[2] + p[0] * unscale;
         let mut h_x = [T::zero(); STATES];
         let mut h_y = [T::zero(); STATES];
-        let (mut back_x, mut back_y) = (T::zero(), T::zero());
-        let to_rows = T::from_f64(EQUATION_SCALE / PERCENT);
+        let to_rows = T::from_f64(EQUATION_SCALE / PERCENT / INTEGRAL_SCALE);
         for m in 0..PARAMETERS {
-            h_x[m] = -mean[9 + m];
-            h_y[m] = mean[m];
-            back_x += h_x[m] * self.applied[m];
-            back_y += h_y[m] * self.applied[m];
-            h_x[m] *= to_rows;
-            h_y[m] *= to_rows;
+            h_x[m] = -g.phi_integral[9 + m] * to_rows;
+            h_y[m] = g.phi_integral[m] * to_rows;
         }
-        h_x[PARAMETERS] = T::one();
-        h_y[PARAMETERS + 1] = T::one();
-        // a bias error δb drifts like a rate: −R₆ δb (the sign of a reading too high by δb)
-        let to_bias = T::from_f64(EQUATION_SCALE * BIAS_UNIT);
+        h_x[OFFSET] = g.elapsed;
+        h_y[OFFSET + 1] = g.elapsed;
+        h_x[VELOCITY] = T::one();
+        h_y[VELOCITY + 1] = T::one();
+        // a bias error δb drifts like a rate: R δb
+        let to_bias = T::from_f64(EQUATION_SCALE * BIAS_UNIT / INTEGRAL_SCALE);
         for i in 0..3 {
-            h_x[PARAMETERS + 2 + i] = -bias[3 + i] * to_bias;
-            h_y[PARAMETERS + 2 + i] = bias[i] * to_bias;
+            h_x[BIAS + i] = -g.bias_integral[3 + i] * to_bias;
+            h_y[BIAS + i] = g.bias_integral[i] * to_bias;
+        }
+        // a sensor turning about a pivot at `r` moves at ω × r: its velocity change since the
+        // start, `aᵣ · R (ω × r) = r · (aᵣ(sensor) × ω)`, with `ℓ = r/g`
+        let to_lever = T::from_f64(EQUATION_SCALE * LEVER_UNIT);
+        for i in 0..3 {
+            h_x[LEVER + i] = (g.lever_now[0][i] - g.lever_start[0][i]) * to_lever;
+            h_y[LEVER + i] = (g.lever_now[1][i] - g.lever_start[1][i]) * to_lever;
         }
         let scale = T::from_f64(EQUATION_SCALE);
-        let y = [(y_x + back_x) * scale, (y_y + back_y) * scale];
+        let y = [y_x * scale, y_y * scale];
         let gate = T::from_f64(CHI_SQUARE_GATE);
         let q = squared_scaled::<T>(PROCESS_NOISE, PERCENT);
         let mut process = [T::zero(); STATES];
         process[..PARAMETERS].copy_from_slice(&[q; PARAMETERS]);
         let qb = squared_scaled::<T>(BIAS_PROCESS_NOISE, 1.0 / BIAS_UNIT);
-        process[PARAMETERS + 2..].copy_from_slice(&[qb; 3]);
+        process[BIAS..LEVER].copy_from_slice(&[qb; 3]);
+        let ql = squared_scaled::<T>(LEVER_PROCESS_NOISE, 1.0 / LEVER_UNIT);
+        process[LEVER..].copy_from_slice(&[ql; 3]);
         let mut next = self.regression;
         next.add_process_noise(&process);
         let distance = next.distance(&[h_x, h_y], &y, self.noise)?;
         // the noise follows the innovations: r ← r (1 + k (d²/2 − 1)), d² capped at 4 per
         // equation so that an outlier moves it by a bounded step
-        let k = T::from_f64(0.05);
+        let k = T::from_f64(0.1);
         let ratio = (distance * T::HALF).min(T::from_f64(4.0));
         let noise = self.noise * (T::one() + k * (ratio - T::one()));
         let (lo, hi) = (
@@ -453,21 +598,23 @@ impl<T: Real> GyroCalibration<T> {
                 self.refresh_applied();
                 Some(d2)
             }
-            Err(Rejection::Outlier(_)) => None,
-            Err(Rejection::Invalid) => None,
+            Err(Rejection::Outlier(_) | Rejection::Invalid) => None,
         }
     }
 
-    /// The rotation a new segment may reach: [`SEGMENT_DRIFT`] over the largest uncertainty of
-    /// the applied correction (`√(P_kk + (x_k − applied_k)²)`), at most [`SEGMENT_ROTATION`].
+    /// The mean rate of the last block.
+    fn segment_rate(&self) -> V<T> {
+        self.rate
+    }
+
+    /// The rotation a new segment may reach: [`SEGMENT_DRIFT`] over the largest standard
+    /// deviation of the estimate (the residual drift of the learning frame), at most
+    /// [`SEGMENT_ROTATION`].
     fn segment_limit(&self) -> T {
-        let x = self.regression.estimate();
         let p = self.regression.covariance();
-        let percent = T::from_f64(PERCENT);
         let mut worst = T::zero();
         for k in 0..PARAMETERS {
-            let d = x[k] - self.applied[k] * percent;
-            worst = worst.max(p[k][k] + d * d);
+            worst = worst.max(p[k][k]);
         }
         let limit = T::from_f64(SEGMENT_DRIFT * PERCENT) / worst.sqrt();
         let most = T::from_f64(SEGMENT_ROTATION);
@@ -483,17 +630,26 @@ impl<T: Real> GyroCalibration<T> {
     fn refresh_applied(&mut self) {
         let x = self.regression.estimate();
         let p = self.regression.covariance();
-        let limit = T::from_f64((DETERMINED_SIGMA * PERCENT) * (DETERMINED_SIGMA * PERCENT));
         let to_fraction = T::from_f64(1.0 / PERCENT);
         self.any_applied = false;
         for k in 0..PARAMETERS {
-            self.applied[k] = if p[k][k] <= limit {
+            self.applied[k] = if is_determined(x[k], p[k][k]) {
                 self.any_applied = true;
                 x[k] * to_fraction
             } else {
                 T::zero()
             };
         }
+    }
+
+    /// DEBUG
+    pub fn debug(&self) -> [f64; 4] {
+        [
+            self.noise.to_f64().sqrt() / EQUATION_SCALE,
+            self.segment.limit.to_f64(),
+            self.regression.estimate()[BIAS].to_f64() * BIAS_UNIT,
+            self.regression.covariance()[BIAS][BIAS].to_f64().sqrt() * BIAS_UNIT,
+        ]
     }
 
     /// Is any entry applied?
@@ -506,7 +662,6 @@ impl<T: Real> GyroCalibration<T> {
         let x = self.regression.estimate();
         let p = self.regression.covariance();
         let to_fraction = T::from_f64(1.0 / PERCENT);
-        let limit = T::from_f64((DETERMINED_SIGMA * PERCENT) * (DETERMINED_SIGMA * PERCENT));
         let z = T::zero();
         let mut out = GyroCalibrationEstimate {
             correction: [[z; 3]; 3],
@@ -521,7 +676,7 @@ impl<T: Real> GyroCalibration<T> {
                 out.correction[i][j] = identity - self.applied[k];
                 out.estimate[i][j] = x[k] * to_fraction;
                 out.sigma[i][j] = p[k][k].max(z).sqrt() * to_fraction;
-                out.applied[i][j] = p[k][k] <= limit;
+                out.applied[i][j] = is_determined(x[k], p[k][k]);
             }
         }
         out
@@ -561,6 +716,17 @@ impl<T: Real> GyroCalibration<T> {
         self.refresh_applied();
         Ok(())
     }
+}
+
+/// Is an entry (percent, variance percent²) determined: its standard deviation below
+/// [`DETERMINED_SIGMA`], or below [`SIGNIFICANT_SIGMA`] with the estimate beyond
+/// [`SIGNIFICANCE`] standard deviations (applying it then leaves an error of about σ instead of
+/// the estimate's size)?
+fn is_determined<T: Real>(x: T, variance: T) -> bool {
+    let small = T::from_f64((DETERMINED_SIGMA * PERCENT) * (DETERMINED_SIGMA * PERCENT));
+    let moderate = T::from_f64((SIGNIFICANT_SIGMA * PERCENT) * (SIGNIFICANT_SIGMA * PERCENT));
+    let k2 = T::from_f64(SIGNIFICANCE * SIGNIFICANCE);
+    variance <= small || (variance <= moderate && x * x >= k2 * variance)
 }
 
 /// Has an entry of the segment's regressor reached `limit` (in magnitude)?

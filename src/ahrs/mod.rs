@@ -378,6 +378,7 @@ impl<T: Real> Ahrs<T> {
         // the block's rotation, and the learnt gyroscope correction of it
         let theta = scale3(&sub3(&gyr, &s.bias), dt);
         let q6 = self.gyro.correct_orientation(&q6, &theta);
+        let q6_gyro = q6;
         let r6 = rot_matrix(&q6);
         // the online calibration, once applied, corrects the block's mean field (at the
         // block's mid orientation in the 6D frame)
@@ -420,7 +421,8 @@ impl<T: Real> Ahrs<T> {
         // once the inclination's start-up running mean is over (blocks in motion only)
         if c.gyr_online && s.t_acc_init >= c.tau_acc {
             let usable = has_force(&a_i);
-            self.gyro.learn(&theta, &r6, &a_i, &s.q_acc, dt, usable);
+            self.gyro
+                .learn(&theta, &q6_gyro, &backup.q_acc, &s.q_acc, &a_i, dt, usable);
         }
         // the online calibration learns from the raw mean in the corrected 6D frame, once the
         // inclination's start-up running mean is over; a calibration that changed a lot resets
@@ -510,6 +512,11 @@ impl<T: Real> Ahrs<T> {
     /// The online gyroscope calibration: estimate, uncertainty and the applied correction.
     pub fn gyro_calibration(&self) -> GyroCalibrationEstimate<T> {
         self.gyro.estimate()
+    }
+
+    /// DEBUG
+    pub fn gyro_debug(&self) -> [f64; 4] {
+        self.gyro.debug()
     }
 
     /// The online gyroscope calibration's state, to save (see
