@@ -12,7 +12,7 @@
 use attitude::ahrs::gyro_calibration::GyroCalibrationState;
 use attitude::ahrs::mag_calibration::Calibration;
 use attitude::ahrs::{Ahrs, AhrsConfig};
-use attitude::scalar::I8F24;
+use attitude::scalar::{I16F48, I8F24};
 use attitude::Real;
 
 const G: f64 = 9.81;
@@ -192,7 +192,7 @@ fn invert(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
 }
 
 /// Converges on motion that observes every scale factor: each within 0.2 % (the bound)
-/// of `S (I + S)⁻¹` after 300 s, f32 and I8F24. (f64 reaches 0.03 %: the rest of the bound is
+/// of `S (I + S)⁻¹` after 300 s, in every scalar type. (f64 reaches 0.03 %: the rest of the bound is
 /// the regression's second-order model error on a drift up to 0.18 rad per segment, and
 /// I8F24's resolution of the regressor.)
 #[test]
@@ -212,6 +212,10 @@ fn converges_to_the_scale_factors() {
     check("f32", f.estimate.map(|r| r.map(f64::from)));
     let x = run::<I8F24>(&online(), &data).gyro_calibration();
     check("I8F24", x.estimate.map(|r| r.map(|v| v.to_f64())));
+    let d = run::<f64>(&online(), &data).gyro_calibration();
+    check("f64", d.estimate);
+    let w = run::<I16F48>(&online(), &data).gyro_calibration();
+    check("I16F48", w.estimate.map(|r| r.map(|v| v.to_f64())));
 }
 
 /// With ±0.3 % misalignment besides the scale factors, every entry of `E = S (I + S)⁻¹` within

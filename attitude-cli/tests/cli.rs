@@ -421,3 +421,78 @@ fn online_calibration_on_a_distorted_trial() {
     assert!(off > 40.0 && on < 30.0, "{off} {on}");
     assert_eq!(clean_off, clean_on);
 }
+
+/// Issue 17's gyroscope distortion `g' = (I + diag(s)) g` applied to the shipped trial 02.
+fn gyro_distorted_trial(path: &Path, s: [f64; 3]) {
+    use std::io::{BufRead, Write};
+    let f = std::fs::File::open(data("broad/02_undisturbed_slow_rotation_B.csv.gz")).unwrap();
+    let lines: Vec<String> = std::io::BufReader::new(flate2::read::GzDecoder::new(f))
+        .lines()
+        .map(Result::unwrap)
+        .collect();
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    writeln!(out, "{}", lines[0]).unwrap();
+    for l in &lines[1..] {
+        let mut v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        for i in 0..3 {
+            v[1 + i] *= 1.0 + s[i];
+        }
+        let text: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+        writeln!(out, "{}", text.join(",")).unwrap();
+    }
+}
+
+/// The gyroscope calibrations through `replay --gyro-cal` on trial 02 with issue 17's
+/// `s = (+2 %, −1.5 %, +0.5 %)`: the known inverse restores the clean figure (1.3090°) within
+/// 0.002°; the online estimate (printed) brings the 9D total from 4.24° to within issue 17's
+/// 0.3° of the clean figure (1.15° measured, docs/accuracy.md); a bad file is an error.
+#[test]
+fn gyroscope_calibration_through_replay() {
+    let dir = scratch("gyro-calibration");
+    let trial = dir.join("02_gyro.csv");
+    gyro_distorted_trial(&trial, [0.02, -0.015, 0.005]);
+    let known = dir.join("gyro.json");
+    let a = |s: f64| 1.0 / (1.0 + s);
+    std::fs::write(
+        &known,
+        format!(
+            "{{\"a\": [[{}, 0, 0], [0, {}, 0], [0, 0, {}]], \"b\": [0, 0, 0]}}",
+            a(0.02),
+            a(-0.015),
+            a(0.005)
+        ),
+    )
+    .unwrap();
+    let run = |extra: &[&str]| -> (f64, String) {
+        let mut args = vec!["replay", "--scalar", "f32", "--frame", "enu"];
+        args.extend_from_slice(extra);
+        let out = dir.join("estimates.csv");
+        args.extend_from_slice(&["--out", out.to_str().unwrap(), trial.to_str().unwrap()]);
+        let o = attitude(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let e = stderr(&o);
+        let at = e.find("9D total ").expect("BROAD metrics") + 9;
+        (
+            e[at..].split(',').next().unwrap().trim().parse().unwrap(),
+            e,
+        )
+    };
+    let (off, _) = run(&[]);
+    let (with_known, _) = run(&["--gyro-cal", known.to_str().unwrap()]);
+    let (online, report) = run(&["--gyro-cal", "on"]);
+    println!("off {off:.4}°, known {with_known:.4}°, online {online:.4}°");
+    assert!(off > 4.0, "{off}");
+    assert!((with_known - 1.3090).abs() < 0.002, "{with_known}");
+    assert!(online < 1.309 + 0.3, "{online}");
+    assert!(report.contains("gyroscope calibration E [%]"), "{report}");
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, "{\"a\": 1}").unwrap();
+    let o = attitude(&[
+        "replay",
+        "--gyro-cal",
+        bad.to_str().unwrap(),
+        trial.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--gyro-cal"), "{}", stderr(&o));
+}

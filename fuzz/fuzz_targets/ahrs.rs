@@ -10,6 +10,7 @@
 //!   correction uses the block's magnetometer readings whichever update closes the block);
 //! * every rejected update returns a typed error and leaves the whole state bit for bit
 //!   unchanged (its `Debug` form, which prints every field, is compared);
+//! * the online calibrations (magnetometer, gyroscope) hold valid estimates;
 //! * per-sensor validity: a sample with a valid gyroscope and a valid `0 < Δt ≤ max_dt` is only
 //!   rejected as `Saturated` (an invalid accelerometer or magnetometer counts as absent).
 #![no_main]
@@ -36,6 +37,8 @@ struct Input {
     known_field: Option<[Num; 3]>,
     /// The online magnetometer calibration (issue 13) on.
     mag_online_calibration: bool,
+    /// The online gyroscope calibration (issue 17) on.
+    gyro_online_calibration: bool,
     samples: Vec<ImuSample>,
 }
 
@@ -65,6 +68,7 @@ fn run<T: Real>(inp: &Input) {
     }
     cfg.mag_field = inp.known_field.map(|f| f.map(|x| x.get()));
     cfg.mag_online_calibration = inp.mag_online_calibration;
+    cfg.gyro_online_calibration = inp.gyro_online_calibration;
     let mut f = match Ahrs::<T>::new(&cfg) {
         Ok(f) => f,
         Err(e) => {
@@ -126,6 +130,12 @@ fn run<T: Real>(inp: &Input) {
                 assert!(
                     all.copied().all(|x| x.is_valid()),
                     "invalid magnetometer calibration {e:?}"
+                );
+                let g = f.gyro_calibration();
+                let all = g.correction.iter().chain(&g.estimate).chain(&g.sigma);
+                assert!(
+                    all.flatten().copied().all(|x| x.is_valid()),
+                    "invalid gyroscope calibration {g:?}"
                 );
             }
         }

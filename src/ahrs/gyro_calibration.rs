@@ -3,62 +3,80 @@
 //! [`RecursiveRegression`] estimator (the one the magnetometer calibration uses).
 //!
 //! # Model
-//! The gyroscope reads `ω_m = (I + S) ω` (scale factors on the diagonal of `S`, misalignment
-//! off it), after the bias. The estimator integrates the corrected rate `(I − E) ω_m`, with `E`
-//! the learnt correction (zero until it is determined), so its quasi-inertial frame I (the
-//! frame of the integrated gyroscope, see [`super`]) turns against the true inertial frame at
-//! the rate `R_I (S − E − E S) ω_m` (`R_I` the rotation S → I). Gravity, constant in the true
-//! frame, therefore moves in I: over a time span, the specific force's mean in I changes by
+//! The gyroscope reads `ω_m = (I + S) ω` after the bias (scale factors on the diagonal of `S`,
+//! misalignment off it). A frame that integrates the corrected rate `(I − Ê) ω_m` turns
+//! against the inertial frame at `R (S − Ê − Ê S) ω_m` (`R` the rotation sensor → that
+//! frame), so gravity, constant in the inertial frame, moves in it: with `p` the entries of
+//! `S − Ê S` (row-major), the drift is `α(t) = Φ(t) p − c(t)`,
 //!
-//! `Δf̄_I = (ΔΦ̄ p) × f`, `Φ(t) = ∫ R_I M(ω_m) dt`, `M(ω)[:, 3i + j] = e_i ω_j`,
+//! `Φ(t) = ∫ R M(ω_m) dt`, `M(ω)[:, 3i + j] = e_i ω_j`, `c(t) = ∫ R Ê ω_m dt`,
 //!
-//! with `p` the 9 entries of `P = S − E S` (row-major) and `ΔΦ̄` the change of `Φ`'s mean
-//! between two consecutive windows of [`WINDOW`] seconds. The window means remove the linear
-//! acceleration: its mean over a window is the velocity change divided by the window, which a
-//! hand or a vehicle keeps small, while a scale error's drift grows with the rotation. The
-//! means are compared in the 6D frame (`q_acc` applied: "up" is `(0, 0, −1)` there), so each
-//! pair of windows gives two equations, the horizontal components of `Δf̄`, linear in `p`:
-//! `y_x = −(ΔΦ̄ p)_y`, `y_y = (ΔΦ̄ p)_x` (`f` in g). The learnt `E` is added back
-//! (`y + H vec(E)`), so the regression estimates `S − E S` + `E`, whose fixed point `E = S(I +
-//! S)⁻¹` makes the applied correction `I − E = (I + S)⁻¹` exact.
+//! and the specific force `f = a + g·up` integrated since a segment's start `t₀`, projected on
+//! two horizontal axes `aᵣ` fixed at `t₀`, is
+//!
+//! `∫ aᵣ·f dt = oᵣ (t − t₀) + Δvᵣ + ∫ aᵣ·(α × up) dt`,
+//!
+//! linear in `p`: `y_x = o_x T + Δv_x − (Ψ p)_y + …`, `y_y = o_y T + Δv_y + (Ψ p)_x + …`,
+//! `Ψ = ∫ Φ dt` (the `…` terms below). The velocity change `Δv` is bounded while the drift's
+//! integral grows with the time and the rotation, which is what makes the regression
+//! informative; one measurement per [`WINDOW`]. Nuisance parameters, estimated with `p`:
+//! * per segment: the gravity offset `o` (the inclination's error at `t₀`) and the velocity at
+//!   `t₀` (2 each);
+//! * the bias error `δb` (3; the estimator's bias-in-motion loop turns part of a scale error
+//!   into a bias error, and for a steady rotation both drift alike: only changes of the rate
+//!   separate them), a random walk;
+//! * the lever arm `ℓ = r/g` (3): a hand-held sensor turns about a pivot (wrist, elbow) at `r`,
+//!   so its velocity is `R (ω × r)`, whose change is `ℓ · (aᵣ(sensor) × ω)` — the largest part
+//!   of `Δv` in fast rotations — a random walk too.
+//!
+//! # The learning frame and the application rule
+//! The regression is linearised at the current estimate `Ê`: it integrates its own frame with
+//! `(I − Ê) ω_m` (kept as a rotation against the estimator's quasi-inertial frame, which
+//! integrates only the applied entries), and adds the drift `Ê` predicts back (`c`). So the
+//! drift it measures is the residual, which stays a small angle: a segment ends when its
+//! rotation could make it larger than [`SEGMENT_DRIFT`] given the estimate's uncertainty, or
+//! after [`SEGMENT_TIME`]. The estimator applies an entry of `Ê` once it is determined: its
+//! standard deviation below [`DETERMINED_SIGMA`], or below [`SIGNIFICANT_SIGMA`] with the entry
+//! beyond [`SIGNIFICANCE`] standard deviations from zero (applying it then leaves an error of
+//! about σ instead of the entry's size); until then its integration is today's. The applied
+//! correction rotates each block's end orientation by `exp(−E Δθ)`, expressed in the block's
+//! end frame (`v − ½ Δθ × v`): integrating the corrected rate per sample, to second order in
+//! the block's rotation, at no cost per sample. The fixed point `Ê = S (I + S)⁻¹` makes the
+//! correction `I − Ê = (I + S)⁻¹` exact.
 //!
 //! This is the physics ArduPilot's EKF2 uses for its gyroscope scale-factor states (the
 //! attitude error a scale error builds up is proportional to the rotation), here as a
-//! regression on the rotation instead of extra states of the orientation filter, and per
-//! window instead of per sample: the estimator's inclination needs nothing of it until it is
+//! regression outside the orientation filter, so the filter is unchanged until an entry is
 //! determined.
 //!
-//! # Cost
-//! Per correction block: the 18 horizontal-row entries of `ΔΦ` (`R₆[r, i] Δθ_j`, the block's
-//! rotation `Δθ` and the 6D orientation's two horizontal rows `R₆`, which the inclination step
-//! computes anyway) and their time integral, 54 multiply-adds. Per window: two scalar updates
-//! of a 9-parameter regression. Nothing per sample. The learnt correction is applied once per
-//! block as a rotation `exp(−E Δθ)` of the block's end orientation, expressed in the block's
-//! end frame (`v − ½ Δθ × v`): the same as integrating the corrected rate per sample up to
-//! second order in the block's rotation.
-//!
-//! # Units and scaling
-//! The parameters are in percent, the equations are scaled by 10 (`y` in units of 0.1 g, `H` in
-//! rad/10): with [`NOISE`] 0.03 g and the prior variances below, every intermediate value stays
-//! well inside I8F24's ±128 (the gain of one equation is at most `√(P/r)/2 ≈ 5`).
-//!
 //! # Observability
-//! Gravity observes the components of the drift about the two horizontal axes, so the scale
-//! of an axis is observed while that axis turns while horizontal (or, for the misalignment,
-//! when a rotation about one axis moves another one's horizontal projection). A rotation about
-//! the vertical only is not observed (the heading would need the magnetometer, which is not
-//! used: a disturbed or uncalibrated field would teach the gyroscope its errors). The
-//! covariance says what is observed; each parameter is applied once its standard deviation is
-//! below [`DETERMINED_SIGMA`], and is zero before.
+//! Gravity observes the drift about the two horizontal axes, so an axis's scale is observed
+//! while that axis turns while not vertical, and the misalignment while a rotation about one
+//! axis moves another's horizontal projection; a rotation about the vertical only is not
+//! observed (the magnetometer is not used: a disturbed or uncalibrated field would teach the
+//! gyroscope its errors). Steady rotations confound scale and bias; back-and-forth motion
+//! separates them. The covariance says what is observed.
 //!
-//! # Gating rule (a pair of windows updates the estimate only if all hold)
+//! # Gating rule (a window updates the estimate only if all hold)
 //! 1. **Excitation**: the window turned by at least [`MIN_TURN`] (the L1 norm of the block
 //!    rotations): at rest or under small rotations nothing is learnt.
-//! 2. **Clean windows**: every block of both windows passed the caller's test (the inclination
-//!    loop past its start-up, the accelerometer present, no shock).
+//! 2. **Clean window**: every block passed the caller's test (the inclination loop past its
+//!    start-up, the accelerometer present); a window that fails ends the segment.
 //! 3. **Outlier**: the chi-square distance of the two equations (2 degrees of freedom) below
-//!    [`CHI_SQUARE_GATE`]: an acceleration the window did not average out (a vehicle's
+//!    [`CHI_SQUARE_GATE`], with the equations' noise adapted to the innovations (within
+//!    [`NOISE_MIN`]…[`NOISE_MAX`]): an acceleration the model does not explain (a vehicle's
 //!    sustained turn) is rejected, not learnt.
+//!
+//! # Cost
+//! Per correction block (nothing per sample): the learning frame's step (three quaternion
+//! products and four rotations), and the 18 + 6 + 2 regressor entries and their time
+//! integrals. Per window: two scalar updates of the 19-parameter regression. Measured in
+//! `docs/accuracy.md`; this is why it is off by default.
+//!
+//! # Units and scaling
+//! The calibration parameters are in percent, the equations are scaled by 10, the bias error
+//! is in units of 0.01 rad/s and the lever arm of 0.01 s², and the segment's time integrals are
+//! stored times 1/8, so every value stays well inside I8F24's ±128.
 //!
 //! Invalid input leaves the state unchanged; the state never holds an invalid number.
 
@@ -71,15 +89,15 @@ use crate::Real;
 
 /// The number of calibration parameters: the 9 entries of the 3 × 3 correction (row-major).
 pub const PARAMETERS: usize = 9;
-/// The window (s) whose mean specific force in the quasi-inertial frame is one measurement.
+/// The time (s) between two measurements of a segment.
 pub const WINDOW: f64 = 1.0;
-/// Initial standard deviation of one equation (the horizontal part of a window's mean specific
-/// force, in g ≈ rad: a velocity change of 0.5 m/s over the window); adapted to the
-/// innovations (see [`GyroCalibration::learn`]) within [`NOISE_MIN`]…[`NOISE_MAX`].
+/// Initial standard deviation of one equation (the horizontal specific force integrated since
+/// the segment's start, g s: a velocity error of 0.2 m/s); adapted to the innovations within
+/// [`NOISE_MIN`]…[`NOISE_MAX`].
 pub const NOISE: f64 = 0.02;
-/// Least adapted noise (g): the accelerometer's own noise and the model's second-order terms.
+/// Least adapted noise (g s): the model's second-order terms.
 pub const NOISE_MIN: f64 = 0.002;
-/// Largest adapted noise (g).
+/// Largest adapted noise (g s).
 pub const NOISE_MAX: f64 = 0.3;
 /// Prior standard deviation of a scale factor (fraction; MEMS data sheets give 1–3 %).
 pub const PRIOR_SCALE: f64 = 0.03;
@@ -640,16 +658,6 @@ impl<T: Real> GyroCalibration<T> {
                 T::zero()
             };
         }
-    }
-
-    /// DEBUG
-    pub fn debug(&self) -> [f64; 4] {
-        [
-            self.noise.to_f64().sqrt() / EQUATION_SCALE,
-            self.segment.limit.to_f64(),
-            self.regression.estimate()[BIAS].to_f64() * BIAS_UNIT,
-            self.regression.covariance()[BIAS][BIAS].to_f64().sqrt() * BIAS_UNIT,
-        ]
     }
 
     /// Is any entry applied?

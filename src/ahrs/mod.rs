@@ -514,11 +514,6 @@ impl<T: Real> Ahrs<T> {
         self.gyro.estimate()
     }
 
-    /// DEBUG
-    pub fn gyro_debug(&self) -> [f64; 4] {
-        self.gyro.debug()
-    }
-
     /// The online gyroscope calibration's state, to save (see
     /// [`Ahrs::set_gyro_calibration`]).
     pub fn gyro_calibration_state(&self) -> GyroCalibrationState<T> {
