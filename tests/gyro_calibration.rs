@@ -193,7 +193,7 @@ fn invert(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
 
 /// Converges on motion that observes every scale factor: each within 0.2 % (the bound)
 /// of `S (I + S)⁻¹` after 300 s, in every scalar type. (f64 reaches 0.03 %: the rest of the bound is
-/// the regression's second-order model error on a drift up to 0.18 rad per segment, and
+/// the regression's second-order model error on a drift up to 0.3 rad per segment, and
 /// I8F24's resolution of the regressor.)
 #[test]
 fn converges_to_the_scale_factors() {

@@ -112,7 +112,7 @@ pub const BIAS_PROCESS_NOISE: f64 = 0.0002;
 /// The drift (rad) a segment may reach with the current uncertainty of the correction: the
 /// segment's rotation limit is this divided by that uncertainty, so the drift stays a small
 /// angle (its second-order term below 0.01 g).
-pub const SEGMENT_DRIFT: f64 = 0.18;
+pub const SEGMENT_DRIFT: f64 = 0.3;
 /// Random-walk standard deviation per window (fraction), so that a slow change (temperature)
 /// can be followed.
 pub const PROCESS_NOISE: f64 = 0.00003;
