@@ -41,17 +41,19 @@ def main(repeats=7):
     dt = attitude.dt_from_timestamps(d["t"])
     ts = float(np.median(dt))
     bench = attitude._attitude._bench_rust_loop
-    res = {"python": [], "rust": [], "engine": []}
+    res = {"python": [], "rust": [], "rust_f64": [], "engine": []}
     for _ in range(repeats):
         res["python"].append(
             best(lambda: attitude.Ahrs(scalar="f32").update_batch(gyr, acc, mag, dt=dt), 1) / n
         )
-        res["rust"].append(bench(gyr, acc, mag, dt, "f32", 1)[0])
-        res["engine"].append(bench(gyr, acc, mag, dt, "f32", 1, True)[0])
-    py, rs, en = min(res["python"]), min(res["rust"]), min(res["engine"])
+        res["rust"].append(bench(gyr, acc, mag, dt, "f32", 1, "converted")[0])
+        res["rust_f64"].append(bench(gyr, acc, mag, dt, "f32", 1, "f64")[0])
+        res["engine"].append(bench(gyr, acc, mag, dt, "f32", 1, "engine")[0])
+    py, rs, rf, en = (min(res[k]) for k in ("python", "rust", "rust_f64", "engine"))
     rows = [
-        ("Rust loop, Ahrs f32 9D", rs),
-        ("Rust loop of update_batch (no Py)", en),
+        ("Rust update_batch, converted", rs),
+        ("Rust update_batch, from f64", rf),
+        ("bindings' loop from Rust", en),
         ("attitude.Ahrs f32 update_batch", py),
     ]
     try:
@@ -77,10 +79,11 @@ def main(repeats=7):
     except ImportError:
         print("imufusion not installed: skipped")
     print(f"{n} samples, fastest of {repeats} passes")
-    print(f"{'':34} {'ns/sample':>10} {'/ Rust loop':>12} {'/ update_batch':>15}")
+    print(f"{'':34} {'ns/sample':>10} {'/ converted':>12} {'/ from f64':>11} {'/ update_batch':>15}")
     for name, s in rows:
-        print(f"{name:34} {s * 1e9:10.1f} {s / rs:12.3f} {s / py:15.3f}")
-    print(f"update_batch over the Rust loop: {100 * (py / rs - 1):+.1f} %")
+        print(f"{name:34} {s * 1e9:10.1f} {s / rs:12.3f} {s / rf:11.3f} {s / py:15.3f}")
+    print(f"update_batch over the Rust batch path from the same f64 rows: {100 * (py / rf - 1):+.1f} %")
+    print(f"update_batch over the Rust batch path on converted samples: {100 * (py / rs - 1):+.1f} %")
     print(f"update_batch over its own loop run from Rust: {100 * (py / en - 1):+.1f} %")
 
 

@@ -184,28 +184,15 @@ impl Core {
             mag: inp_m,
             dt: steps,
         };
-        let mut q = vec![0.0; 4 * n];
-        let mut b = vec![0.0; 3 * n];
-        let mut rest = vec![false; n];
-        let mut dist = vec![false; n];
-        let mut rej = vec![false; n];
+        let mut out = BatchOut::default();
         let engine = &mut self.engine;
-        py.allow_threads(|| {
-            let mut out = BatchOut {
-                quaternion: &mut q,
-                bias: &mut b,
-                rest: &mut rest,
-                mag_disturbed: &mut dist,
-                rejected: &mut rej,
-            };
-            engine.update_batch(&inp, &mut out)
-        });
+        py.allow_threads(|| engine.update_batch(&inp, &mut out));
         let dict = PyDict::new(py);
-        dict.set_item("quaternion", array(py, q, &[n, 4])?)?;
-        dict.set_item("bias", array(py, b, &[n, 3])?)?;
-        dict.set_item("rest", bool_array(py, rest))?;
-        dict.set_item("mag_disturbed", bool_array(py, dist))?;
-        dict.set_item("rejected", bool_array(py, rej))?;
+        dict.set_item("quaternion", array(py, out.quaternion, &[n, 4])?)?;
+        dict.set_item("bias", array(py, out.bias, &[n, 3])?)?;
+        dict.set_item("rest", bool_array(py, out.rest))?;
+        dict.set_item("mag_disturbed", bool_array(py, out.mag_disturbed))?;
+        dict.set_item("rejected", bool_array(py, out.rejected))?;
         Ok(dict)
     }
 

@@ -478,19 +478,41 @@ pub struct BatchIn<'a> {
     pub dt: Steps<'a>,
 }
 
-/// The outputs of a batch (flat row-major, filled for every sample).
-#[derive(Debug)]
-pub struct BatchOut<'a> {
+/// The outputs of a batch (flat row-major): [`Engine::update_batch`] appends one row per
+/// sample. Vectors, not slices, so the Python call hands fresh memory to NumPy without zeroing
+/// it first (`Vec::with_capacity`, then `PyArray::from_vec`, which does not copy).
+#[derive(Debug, Default)]
+pub struct BatchOut {
     /// Quaternions, `4N`.
-    pub quaternion: &'a mut [f64],
+    pub quaternion: Vec<f64>,
     /// Bias estimates, `3N`.
-    pub bias: &'a mut [f64],
+    pub bias: Vec<f64>,
     /// Rest detected, `N`.
-    pub rest: &'a mut [bool],
+    pub rest: Vec<bool>,
     /// Magnetometer judged disturbed, `N`.
-    pub mag_disturbed: &'a mut [bool],
+    pub mag_disturbed: Vec<bool>,
     /// The sample was rejected (state untouched), `N`.
-    pub rejected: &'a mut [bool],
+    pub rejected: Vec<bool>,
+}
+
+impl BatchOut {
+    /// Room for `n` more samples in every output.
+    pub fn reserve(&mut self, n: usize) {
+        self.quaternion.reserve(4 * n);
+        self.bias.reserve(3 * n);
+        self.rest.reserve(n);
+        self.mag_disturbed.reserve(n);
+        self.rejected.reserve(n);
+    }
+
+    /// Empties every output, keeping its memory.
+    pub fn clear(&mut self) {
+        self.quaternion.clear();
+        self.bias.clear();
+        self.rest.clear();
+        self.mag_disturbed.clear();
+        self.rejected.clear();
+    }
 }
 
 /// A status value.
@@ -509,9 +531,9 @@ pub trait Engine: Send + Sync {
     /// # Errors
     /// The estimator's [`Error`], or the conversion's; the state is untouched then.
     fn update(&mut self, s: &Sample) -> Result<(), Error>;
-    /// Every sample of `inp` in order; `out` gets the estimate after each one. Never fails:
+    /// Every sample of `inp` in order; the estimate after each one is appended to `out`. Never fails:
     /// rejected samples are flagged. Returns the number of rejected samples.
-    fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut<'_>) -> usize;
+    fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut) -> usize;
     /// The orientation quaternion `[w, x, y, z]`, `w ≥ 0`, in the engine's frame.
     fn quaternion(&self) -> [f64; 4];
     /// Euler angles 3-2-1 `[yaw, pitch, roll]` (rad) of the NED orientation.
@@ -546,15 +568,14 @@ pub struct MagCalibrationValues {
     pub applied: bool,
 }
 
-/// An estimator in scalar type `T`: the per-sample calls and the readouts.
+/// An estimator in scalar type `T` and what the library's [`Estimator`] trait does not give:
+/// the flags, the readouts and the reset. The per-sample calls go through [`Estimator`]
+/// (statically: `Wrapped<K>` is monomorphised per estimator and scalar type).
 trait Kernel: Send + Sync {
     type T: Real;
-    /// One sample from readings in their units, converted by the estimator
-    /// ([`attitude::Estimator::sample_from_f64`]).
-    fn step(&mut self, g: [f64; 3], a: [f64; 3], m: Option<[f64; 3]>, dt: f64)
-        -> Result<(), Error>;
-    fn quat(&self) -> [f64; 4];
-    fn bias3(&self) -> [f64; 3];
+    type E: Estimator<Self::T>;
+    fn estimator(&self) -> &Self::E;
+    fn estimator_mut(&mut self) -> &mut Self::E;
     /// `(rest, mag_disturbed)` of the last accepted update.
     fn flags(&self) -> (bool, bool);
     fn euler3(&self) -> Result<[f64; 3], Error>;
@@ -565,42 +586,20 @@ trait Kernel: Send + Sync {
     }
 }
 
-/// One sample from readings in their units, converted by the estimator itself.
-#[inline(always)]
-fn step_from_f64<T: Real, E: Estimator<T>>(
-    e: &mut E,
-    g: [f64; 3],
-    a: [f64; 3],
-    m: Option<[f64; 3]>,
-    dt: f64,
-) -> Result<(), Error> {
-    let sample = e.sample_from_f64(g, a, m, dt);
-    e.update_sample(&sample).map(|_| ())
-}
-
 struct AhrsKernel<T: Real> {
     f: Ahrs<T>,
 }
 
 impl<T: Real + Send + Sync> Kernel for AhrsKernel<T> {
     type T = T;
+    type E = Ahrs<T>;
     #[inline(always)]
-    fn step(
-        &mut self,
-        g: [f64; 3],
-        a: [f64; 3],
-        m: Option<[f64; 3]>,
-        dt: f64,
-    ) -> Result<(), Error> {
-        step_from_f64(&mut self.f, g, a, m, dt)
+    fn estimator(&self) -> &Ahrs<T> {
+        &self.f
     }
     #[inline(always)]
-    fn quat(&self) -> [f64; 4] {
-        self.f.quaternion().to_array().map(|c| c.to_f64())
-    }
-    #[inline(always)]
-    fn bias3(&self) -> [f64; 3] {
-        self.f.bias().map(|c| c.to_f64())
+    fn estimator_mut(&mut self) -> &mut Ahrs<T> {
+        &mut self.f
     }
     #[inline(always)]
     fn flags(&self) -> (bool, bool) {
@@ -646,24 +645,14 @@ struct CfKernel<T: Real> {
 
 impl<T: Real + Send + Sync> Kernel for CfKernel<T> {
     type T = T;
+    type E = ComplementaryFilter<T, Exponential>;
     #[inline(always)]
-    fn step(
-        &mut self,
-        g: [f64; 3],
-        a: [f64; 3],
-        m: Option<[f64; 3]>,
-        dt: f64,
-    ) -> Result<(), Error> {
-        step_from_f64(&mut self.f, g, a, m, dt)
+    fn estimator(&self) -> &Self::E {
+        &self.f
     }
     #[inline(always)]
-    fn quat(&self) -> [f64; 4] {
-        self.f.quaternion().to_array().map(|c| c.to_f64())
-    }
-    #[inline(always)]
-    fn bias3(&self) -> [f64; 3] {
-        let b = self.f.bias();
-        [b.x.to_f64(), b.y.to_f64(), b.z.to_f64()]
+    fn estimator_mut(&mut self) -> &mut Self::E {
+        &mut self.f
     }
     #[inline(always)]
     fn flags(&self) -> (bool, bool) {
@@ -704,57 +693,119 @@ pub fn enu(q: [f64; 4]) -> [f64; 4] {
     }
 }
 
+/// The samples a batch converts, runs and writes out at a time. The three passes over a chunk
+/// (the f64 rows converted into [`attitude::Sample`]s, the estimator's loop over them, the
+/// outputs appended to the batch's vectors) each stay in one tight loop, and the chunk's
+/// samples and outputs (about 8 kB in `f32`) stay in the L1 cache between the passes.
+const CHUNK: usize = 128;
+
+/// One input row: gyroscope, accelerometer, magnetometer (`None`: 6D), step.
+type Row = ([f64; 3], [f64; 3], Option<[f64; 3]>, f64);
+
+/// The outputs of one chunk, before they are appended to the [`BatchOut`].
+struct ChunkOut {
+    quaternion: [[f64; 4]; CHUNK],
+    bias: [[f64; 3]; CHUNK],
+    rest: [bool; CHUNK],
+    mag_disturbed: [bool; CHUNK],
+    rejected: [bool; CHUNK],
+}
+
 struct Wrapped<K> {
     k: K,
     frame: Frame,
 }
 
+/// The replay's step check, in `f64` before the conversion: a NaN or non-positive `dt` rejects
+/// the sample.
+#[inline(always)]
+fn step_is_valid(dt: f64) -> bool {
+    !(dt.is_nan() || dt <= 0.0)
+}
+
 impl<K: Kernel> Wrapped<K> {
     /// The replay's handling of one row (see the module docs).
     #[inline(always)]
-    fn one(
-        &mut self,
-        gyr: [f64; 3],
-        acc: [f64; 3],
-        mag: Option<[f64; 3]>,
-        dt: f64,
-    ) -> Result<(), Error> {
-        if dt.is_nan() || dt <= 0.0 {
+    fn one(&mut self, s: &Sample) -> Result<(), Error> {
+        if !step_is_valid(s.dt) {
             return Err(Error::InvalidTimeStep);
         }
-        self.k.step(gyr, acc, mag, dt)
+        let e = self.k.estimator_mut();
+        let sample = e.sample_from_f64(s.gyr, s.acc, s.mag, s.dt);
+        e.update_sample(&sample).map(|_| ())
     }
-    /// The batch loop over the samples of `inp` with magnetometer readings `mags` and steps
-    /// `dts` (iterators, so the layout is resolved at compile time).
+
+    /// The batch loop over `rows` (an iterator, so the input layout is resolved at compile
+    /// time), chunk by chunk; the outputs are appended to `out`.
     #[inline(always)]
-    fn run(
+    fn run(&mut self, rows: impl Iterator<Item = Row>, out: &mut BatchOut) -> usize {
+        let zero = [<K::T as Real>::from_i32(0); 3];
+        let mut samples = [attitude::Sample::new(zero, zero, None, zero[0]); CHUNK];
+        let mut valid = [false; CHUNK];
+        let mut chunk = ChunkOut {
+            quaternion: [[0.0; 4]; CHUNK],
+            bias: [[0.0; 3]; CHUNK],
+            rest: [false; CHUNK],
+            mag_disturbed: [false; CHUNK],
+            rejected: [false; CHUNK],
+        };
+        let mut rows = rows;
+        let mut rejected = 0;
+        loop {
+            let e = self.k.estimator();
+            let mut len = 0;
+            for ((slot, ok), (g, a, m, dt)) in samples.iter_mut().zip(&mut valid).zip(&mut rows) {
+                *slot = e.sample_from_f64(g, a, m, dt);
+                *ok = step_is_valid(dt);
+                len += 1;
+            }
+            if len == 0 {
+                break;
+            }
+            rejected += self.run_chunk(&samples[..len], &valid[..len], &mut chunk);
+            let q = &mut chunk.quaternion[..len];
+            if self.frame == Frame::Enu {
+                for q in q.iter_mut() {
+                    *q = enu(*q);
+                }
+            }
+            out.quaternion.extend_from_slice(q.as_flattened());
+            out.bias.extend_from_slice(chunk.bias[..len].as_flattened());
+            out.rest.extend_from_slice(&chunk.rest[..len]);
+            out.mag_disturbed
+                .extend_from_slice(&chunk.mag_disturbed[..len]);
+            out.rejected.extend_from_slice(&chunk.rejected[..len]);
+            if len < CHUNK {
+                break;
+            }
+        }
+        rejected
+    }
+
+    /// The estimator's loop over one chunk of converted samples (`valid`: the step check's
+    /// outcome), the NED quaternion, the bias and the flags after each one. Returns the number
+    /// of rejected samples.
+    #[inline(never)]
+    fn run_chunk(
         &mut self,
-        inp: &BatchIn<'_>,
-        out: &mut BatchOut<'_>,
-        mags: impl Iterator<Item = Option<[f64; 3]>>,
-        dts: impl Iterator<Item = f64>,
+        samples: &[attitude::Sample<K::T>],
+        valid: &[bool],
+        out: &mut ChunkOut,
     ) -> usize {
         let mut rejected = 0;
-        let samples = inp
-            .gyr
-            .chunks_exact(3)
-            .zip(inp.acc.chunks_exact(3))
-            .zip(mags)
-            .zip(dts);
         let outputs = out
             .quaternion
-            .chunks_exact_mut(4)
-            .zip(out.bias.chunks_exact_mut(3))
-            .zip(out.rest.iter_mut())
-            .zip(out.mag_disturbed.iter_mut())
-            .zip(out.rejected.iter_mut());
-        for ((((g, a), m), dt), ((((q, b), rest), dist), rej)) in samples.zip(outputs) {
-            let bad = self
-                .one([g[0], g[1], g[2]], [a[0], a[1], a[2]], m, dt)
-                .is_err();
+            .iter_mut()
+            .zip(&mut out.bias)
+            .zip(&mut out.rest)
+            .zip(&mut out.mag_disturbed)
+            .zip(&mut out.rejected);
+        for ((s, ok), ((((q, b), rest), dist), rej)) in samples.iter().zip(valid).zip(outputs) {
+            let bad = !*ok || self.k.estimator_mut().update_sample(s).is_err();
             rejected += usize::from(bad);
-            q.copy_from_slice(&self.q_out());
-            b.copy_from_slice(&self.k.bias3());
+            let e = self.k.estimator();
+            *q = e.quaternion().to_array().map(|c| c.to_f64());
+            *b = e.bias().map(|c| c.to_f64());
             (*rest, *dist) = self.k.flags();
             *rej = bad;
         }
@@ -763,7 +814,12 @@ impl<K: Kernel> Wrapped<K> {
 
     #[inline(always)]
     fn q_out(&self) -> [f64; 4] {
-        let q = self.k.quat();
+        let q = self
+            .k
+            .estimator()
+            .quaternion()
+            .to_array()
+            .map(|c| c.to_f64());
         match self.frame {
             Frame::Ned => q,
             Frame::Enu => enu(q),
@@ -776,26 +832,38 @@ fn row3(v: &[f64], i: usize) -> [f64; 3] {
     [v[3 * i], v[3 * i + 1], v[3 * i + 2]]
 }
 
+#[inline(always)]
+fn rows3(v: &[f64]) -> impl Iterator<Item = [f64; 3]> + '_ {
+    v.chunks_exact(3).map(|c| [c[0], c[1], c[2]])
+}
+
 impl<K: Kernel> Engine for Wrapped<K> {
     fn update(&mut self, s: &Sample) -> Result<(), Error> {
-        self.one(s.gyr, s.acc, s.mag, s.dt)
+        self.one(s)
     }
 
-    fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut<'_>) -> usize {
+    fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut) -> usize {
+        let n = inp.gyr.len() / 3;
+        out.reserve(n);
+        let gyr_acc = rows3(inp.gyr).zip(rows3(inp.acc));
+        let row = |((g, a), m), dt| (g, a, m, dt);
         // one monomorphised loop per input layout (no per-sample branch on it)
-        let m3 = |c: &[f64]| Some([c[0], c[1], c[2]]);
         match (inp.mag, inp.dt) {
             (Some(m), Steps::Each(d)) => {
-                self.run(inp, out, m.chunks_exact(3).map(m3), d.iter().copied())
+                let rows = gyr_acc.zip(rows3(m).map(Some)).zip(d.iter().copied());
+                self.run(rows.map(|(x, dt)| row(x, dt)), out)
             }
             (Some(m), Steps::Constant(d)) => {
-                self.run(inp, out, m.chunks_exact(3).map(m3), std::iter::repeat(d))
+                let rows = gyr_acc.zip(rows3(m).map(Some));
+                self.run(rows.map(|x| row(x, d)), out)
             }
             (None, Steps::Each(d)) => {
-                self.run(inp, out, std::iter::repeat(None), d.iter().copied())
+                let rows = gyr_acc.zip(std::iter::repeat(None)).zip(d.iter().copied());
+                self.run(rows.map(|(x, dt)| row(x, dt)), out)
             }
             (None, Steps::Constant(d)) => {
-                self.run(inp, out, std::iter::repeat(None), std::iter::repeat(d))
+                let rows = gyr_acc.zip(std::iter::repeat(None));
+                self.run(rows.map(|x| row(x, d)), out)
             }
         }
     }
@@ -807,7 +875,7 @@ impl<K: Kernel> Engine for Wrapped<K> {
         self.k.euler3()
     }
     fn bias(&self) -> [f64; 3] {
-        self.k.bias3()
+        self.k.estimator().bias().map(|c| c.to_f64())
     }
     fn status(&self) -> Vec<(&'static str, StatusValue)> {
         self.k.status_list()
@@ -853,14 +921,26 @@ pub fn new_complementary(
     })
 }
 
-/// The Rust side of the overhead measurement: [`Ahrs`] 9D over samples already in `T`, through
-/// the library's batch path ([`attitude::Estimator::update_batch`], the quaternion written
-/// after each sample). Returns the seconds per sample of the fastest of `repeats` passes and the sum of the
-/// last pass's `w` (so the work cannot be optimised away).
+/// How [`bench_native_ahrs`] feeds the library's batch path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NativeInput {
+    /// The samples converted to `T` before the clock starts: the library's batch path alone.
+    Converted,
+    /// The same `f64` rows the bindings get, converted inside the timed region: chunk by chunk
+    /// ([`CHUNK`] rows, [`Estimator::sample_from_f64`]) into a buffer, each chunk then run by
+    /// [`Estimator::update_batch`] into its part of the output.
+    FromF64,
+}
+
+/// The Rust side of the overhead measurement: [`Ahrs`] 9D through the library's batch path
+/// ([`attitude::Estimator::update_batch`], the quaternion in `T` written after each sample,
+/// output preallocated and written once before the clock starts), fed as `input` says.
+/// Returns the seconds per sample of the fastest of `repeats` passes and the sum of the last
+/// pass's `w` (so the work cannot be optimised away).
 ///
 /// # Errors
-/// [`Error::InvalidConfig`] from [`Ahrs::new`]; [`Error::NonFinite`] if a value does not
-/// convert.
+/// [`Error::InvalidConfig`] from [`Ahrs::new`]; [`Error::LengthMismatch`] from
+/// [`Estimator::update_batch`] (cannot happen: the lengths agree).
 pub fn bench_native_ahrs(
     scalar: ScalarKind,
     gyr: &[f64],
@@ -868,6 +948,7 @@ pub fn bench_native_ahrs(
     mag: &[f64],
     dt: &[f64],
     repeats: usize,
+    input: NativeInput,
 ) -> Result<(f64, f64), Error> {
     fn run<T: Real>(
         gyr: &[f64],
@@ -875,32 +956,52 @@ pub fn bench_native_ahrs(
         mag: &[f64],
         dt: &[f64],
         repeats: usize,
+        input: NativeInput,
     ) -> Result<(f64, f64), Error> {
         let n = dt.len();
+        let convert = |f: &Ahrs<T>, i: usize| {
+            f.sample_from_f64(row3(gyr, i), row3(acc, i), Some(row3(mag, i)), dt[i])
+        };
         let probe = Ahrs::<T>::new(&AhrsConfig::default())?;
-        let samples: Vec<attitude::Sample<T>> = (0..n)
-            .map(|i| probe.sample_from_f64(row3(gyr, i), row3(acc, i), Some(row3(mag, i)), dt[i]))
-            .collect();
-        // written before the clock starts (its pages are mapped): the strictest baseline
+        let samples: Vec<attitude::Sample<T>> = match input {
+            NativeInput::Converted => (0..n).map(|i| convert(&probe, i)).collect(),
+            NativeInput::FromF64 => Vec::new(),
+        };
+        let zero = [T::from_i32(0); 3];
+        let mut buffer = [attitude::Sample::new(zero, zero, None, zero[0]); CHUNK];
         let mut out = vec![Quaternion::identity(); n];
         let mut best = f64::INFINITY;
         let mut check = 0.0;
         for _ in 0..repeats.max(1) {
             let mut f = Ahrs::<T>::new(&AhrsConfig::default())?;
             let t0 = std::time::Instant::now();
-            f.update_batch(&samples, &mut out)?;
+            match input {
+                NativeInput::Converted => {
+                    f.update_batch(&samples, &mut out)?;
+                }
+                NativeInput::FromF64 => {
+                    for (c, q) in out.chunks_mut(CHUNK).enumerate() {
+                        let buffer = &mut buffer[..q.len()];
+                        for (j, s) in buffer.iter_mut().enumerate() {
+                            *s = convert(&f, c * CHUNK + j);
+                        }
+                        f.update_batch(buffer, q)?;
+                    }
+                }
+            }
             let s = t0.elapsed().as_secs_f64() / n.max(1) as f64;
             best = best.min(s);
             check = out.iter().map(|q| q.w.to_f64()).sum();
         }
         Ok((best, check))
     }
-    with_scalar!(scalar, T => run::<T>(gyr, acc, mag, dt, repeats))
+    with_scalar!(scalar, T => run::<T>(gyr, acc, mag, dt, repeats, input))
 }
 
 /// The engine's side of the overhead measurement: [`Engine::update_batch`] of an [`Ahrs`] (NED)
-/// over the same inputs, outputs allocated before the clock starts. Seconds per sample of the
-/// fastest of `repeats` passes.
+/// over the same inputs, from Rust: the bindings' whole batch loop without the Python call.
+/// The outputs' memory is reserved and written once before the clock starts (the Python call
+/// gets fresh memory instead). Seconds per sample of the fastest of `repeats` passes.
 ///
 /// # Errors
 /// [`Error::InvalidConfig`] from [`Ahrs::new`].
@@ -913,24 +1014,18 @@ pub fn bench_engine_ahrs(
     repeats: usize,
 ) -> Result<f64, Error> {
     let n = dt.len();
-    let (mut q, mut b) = (vec![1.0; 4 * n], vec![1.0; 3 * n]);
-    let (mut r, mut m, mut j) = (vec![true; n], vec![true; n], vec![true; n]);
     let inp = BatchIn {
         gyr,
         acc,
         mag: Some(mag),
         dt: Steps::Each(dt),
     };
+    let mut out = BatchOut::default();
+    new_ahrs(scalar, &AhrsSpec::default(), Frame::Ned)?.update_batch(&inp, &mut out);
     let mut best = f64::INFINITY;
     for _ in 0..repeats.max(1) {
         let mut e = new_ahrs(scalar, &AhrsSpec::default(), Frame::Ned)?;
-        let mut out = BatchOut {
-            quaternion: &mut q,
-            bias: &mut b,
-            rest: &mut r,
-            mag_disturbed: &mut m,
-            rejected: &mut j,
-        };
+        out.clear();
         let t0 = std::time::Instant::now();
         e.update_batch(&inp, &mut out);
         best = best.min(t0.elapsed().as_secs_f64() / n.max(1) as f64);

@@ -3,7 +3,7 @@
 
 use crate::classes::parse_scalar;
 use crate::convert::{array, bool_array, data, err, float_array, rows, to_t, value_error, vec3};
-use crate::estimator::{bench_engine_ahrs, bench_native_ahrs, ScalarKind};
+use crate::estimator::{bench_engine_ahrs, bench_native_ahrs, NativeInput, ScalarKind};
 use crate::with_scalar;
 use attitude::broad::{broad_error, BroadAccumulator};
 use attitude::calibration::ellipsoid::calibrate_ellipsoid;
@@ -526,13 +526,16 @@ pub fn dt_from_timestamps<'py>(
     array(py, out, &[n])
 }
 
-/// Measurement helper (not API): seconds per sample of the plain Rust loop over `Ahrs::update`
-/// (9D, samples pre-converted to `scalar`, quaternion read after each), fastest of `repeats`
-/// passes, with the GIL released; returns (seconds_per_sample, checksum). With
-/// `engine=True` it times the bindings' own batch loop instead (`Engine::update_batch`, outputs
-/// preallocated; checksum 0): the split of the overhead between the loop and the Python call.
+/// Measurement helper (not API): seconds per sample of `Ahrs` 9D in `scalar` over the given
+/// rows, fastest of `repeats` passes, with the GIL released; returns (seconds_per_sample,
+/// checksum). `mode` says what is timed: `"converted"`, the library's batch path
+/// (`Estimator::update_batch`) over samples converted to `scalar` beforehand; `"f64"`, the same
+/// batch path fed from the f64 rows, the conversion (`sample_from_f64`, chunk by chunk) timed
+/// too; `"engine"`, the bindings' own batch loop (`Engine::update_batch`: conversion, the
+/// replay's rules, the quaternion in f64, the bias and the flags; checksum 0) without the Python
+/// call.
 #[pyfunction]
-#[pyo3(signature = (gyr, acc, mag, dt, scalar="f32", repeats=5, engine=false))]
+#[pyo3(signature = (gyr, acc, mag, dt, scalar="f32", repeats=5, mode="converted"))]
 #[allow(clippy::too_many_arguments)]
 pub fn _bench_rust_loop(
     py: Python<'_>,
@@ -542,8 +545,19 @@ pub fn _bench_rust_loop(
     dt: &Bound<'_, PyAny>,
     scalar: &str,
     repeats: usize,
-    engine: bool,
+    mode: &str,
 ) -> PyResult<(f64, f64)> {
+    let input = match mode {
+        "converted" => Some(NativeInput::Converted),
+        "f64" => Some(NativeInput::FromF64),
+        "engine" => None,
+        _ => {
+            return Err(value_error(
+                "mode",
+                format!("expected 'converted', 'f64' or 'engine', got {mode:?}"),
+            ))
+        }
+    };
     let s: ScalarKind = parse_scalar(scalar)?;
     let (g, n) = rows(gyr, "gyr", 3, None, false)?;
     let (a, _) = rows(acc, "acc", 3, Some((n, "gyr")), false)?;
@@ -558,12 +572,9 @@ pub fn _bench_rust_loop(
         data(&m, "mag")?,
         data(&d, "dt")?,
     );
-    py.allow_threads(|| {
-        if engine {
-            bench_engine_ahrs(s, g, a, m, d, repeats).map(|t| (t, 0.0))
-        } else {
-            bench_native_ahrs(s, g, a, m, d, repeats)
-        }
+    py.allow_threads(|| match input {
+        Some(input) => bench_native_ahrs(s, g, a, m, d, repeats, input),
+        None => bench_engine_ahrs(s, g, a, m, d, repeats).map(|t| (t, 0.0)),
     })
     .map_err(err)
 }
