@@ -1,18 +1,25 @@
-"""The Python overhead of ``Ahrs.update_batch`` (f32, 9D) over the Rust batch loop, side by
+"""The Python overhead of ``Ahrs.update_batch`` (f32, 9D) over the Rust batch path, side by
 side in one process on the shipped BROAD trial, with VQF's ``updateBatch`` and a per-sample
 ``imufusion`` loop when installed.
 
     python attitude-py/examples/bench.py [REPEATS]
 
-"Rust loop" is ``attitude._attitude._bench_rust_loop``: the plainest batch loop a Rust user writes,
-``Ahrs::<f32>::update`` per sample over samples already converted to f32, the quaternion read
-after each (no Python, no conversion, no output arrays). "Python" is the whole
-``update_batch`` call from Python: argument checks, f64 -> f32 conversion and the replay's
-per-sample rules, the loop, and building the output arrays. Each figure is the fastest of
-REPEATS passes (default 7), interleaved so all see the same machine load. "Rust loop of
-update_batch" is the bindings' own loop called from Rust with preallocated outputs (the same
-per-sample work as update_batch: f64 inputs converted and checked as the replay does, bias and
-flags written): the difference to it is the cost of the Python call itself.
+The rows (``attitude._attitude._bench_rust_loop`` times the Rust ones, GIL released):
+
+* "Rust update_batch, converted": the library's batch path, ``Estimator::update_batch`` of
+  ``Ahrs<f32>``, over samples converted to f32 before the clock starts; it writes the
+  quaternion in f32 only. The strictest baseline: it does none of the conversion.
+* "Rust update_batch, from f64": the same batch path fed from the same float64 rows the Python
+  call gets, the conversion (``sample_from_f64``, 128 rows at a time) timed too. The fair
+  baseline: what a Rust user with these arrays runs.
+* "bindings' loop from Rust": the bindings' own batch (``Engine::update_batch``: conversion,
+  the replay's step check, the quaternion in float64, the bias and the flags) called from
+  Rust, outputs in memory written before: the difference to the Python row is the Python call.
+* "attitude.Ahrs f32 update_batch": the whole call from Python (argument checks, the batch,
+  the output arrays).
+
+Each figure is the fastest of REPEATS passes (default 7), interleaved so all see the same
+machine load; the imufusion loop (with ``compare.py``'s settings) runs REPEATS // 3 passes.
 """
 
 import sys
@@ -21,7 +28,7 @@ import time
 import numpy as np
 
 import attitude
-from compare import load_trial
+from compare import imufusion_filter, load_trial
 
 
 def best(f, repeats):
@@ -64,15 +71,12 @@ def main(repeats=7):
     except ImportError:
         print("vqf not installed: skipped")
     try:
-        import imufusion
-
         g, a = np.rad2deg(gyr), acc / 9.81
 
         def fusion():
-            ahrs = imufusion.Ahrs()
-            ahrs.set_settings(imufusion.AhrsSettings(sample_rate=1.0 / ts))
+            ahrs, bias = imufusion_filter(1.0 / ts)
             for i in range(n):
-                ahrs.update(g[i], a[i], mag[i])
+                ahrs.update(bias.update(g[i]), a[i], mag[i])
                 ahrs.get_quaternion()
 
         rows.append(("imufusion per-sample loop", best(fusion, max(1, repeats // 3)) / n))

@@ -75,31 +75,44 @@ def enu_from_nwu(q):
     return np.column_stack([h * (w - z), h * (x - y), h * (y + x), h * (z + w)])
 
 
-def run_imufusion(d, gain=0.5):
-    """x-io Fusion with its documented "advanced" settings (gain 0.5, rejection 10, timeout
-    5 s), NWU convention (its quaternion is NWU-referenced; converted to ENU for the metric);
-    gyroscope in deg/s, accelerometer in g."""
+def imufusion_filter(rate, gain=0.5):
+    """x-io Fusion (imufusion 1.3.3) with the settings of the BROAD README's "advanced" rows
+    (the Fusion README's recommended ones): gain, gyroscope range 2000 deg/s, acceleration and
+    magnetic rejection 10 deg, rejection timeout 5 s (imufusion 1.3.3 takes it in seconds, as
+    its C header says: ``float rejectionTimeout; // seconds``, converted to samples with
+    ``sample_rate``), NWU convention, and its gyroscope Bias algorithm. Returns
+    ``(ahrs, bias)``: per sample, ``ahrs.update(bias.update(gyr), acc, mag)``."""
     import imufusion
 
-    rate = 1.0 / float(np.median(np.diff(d["t"])))
     ahrs = imufusion.Ahrs()
-    settings = imufusion.AhrsSettings(
-        sample_rate=rate,
-        convention=imufusion.CONVENTION_NWU,
-        gain=gain,
-        gyroscope_range=2000.0,
-        acceleration_rejection=10.0,
-        magnetic_rejection=10.0,
-        rejection_timeout=int(5 * rate),
+    ahrs.set_settings(
+        imufusion.AhrsSettings(
+            sample_rate=rate,
+            convention=imufusion.CONVENTION_NWU,
+            gain=gain,
+            gyroscope_range=2000.0,
+            acceleration_rejection=10.0,
+            magnetic_rejection=10.0,
+            rejection_timeout=5.0,
+        )
     )
-    ahrs.set_settings(settings)
+    bias = imufusion.Bias()
+    bias.set_settings(imufusion.BiasSettings(sample_rate=rate))
+    return ahrs, bias
+
+
+def run_imufusion(d, gain=0.5):
+    """Fusion as :func:`imufusion_filter` sets it up, gyroscope in deg/s, accelerometer in g;
+    its quaternion is NWU-referenced, converted to ENU for the metric."""
+    rate = 1.0 / float(np.median(np.diff(d["t"])))
+    ahrs, bias = imufusion_filter(rate, gain)
     gyr = np.rad2deg(d["gyr"])
     acc = d["acc"] / 9.81
     mag = d["mag"]
     q = np.empty((len(gyr), 4))
     t0 = time.perf_counter()
     for i in range(len(gyr)):
-        ahrs.update(gyr[i], acc[i], mag[i])
+        ahrs.update(bias.update(gyr[i]), acc[i], mag[i])
         q[i] = ahrs.get_quaternion()
     secs = time.perf_counter() - t0
     return enu_from_nwu(q), secs

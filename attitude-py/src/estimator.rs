@@ -711,6 +711,15 @@ struct ChunkOut {
     rejected: [bool; CHUNK],
 }
 
+/// Where [`Wrapped::run_chunk`] writes the outputs of its samples (one element per sample).
+struct ChunkSlices<'a> {
+    quaternion: &'a mut [[f64; 4]],
+    bias: &'a mut [[f64; 3]],
+    rest: &'a mut [bool],
+    mag_disturbed: &'a mut [bool],
+    rejected: &'a mut [bool],
+}
+
 struct Wrapped<K> {
     k: K,
     frame: Frame,
@@ -724,15 +733,24 @@ fn step_is_valid(dt: f64) -> bool {
 }
 
 impl<K: Kernel> Wrapped<K> {
-    /// The replay's handling of one row (see the module docs).
-    #[inline(always)]
+    /// The replay's handling of one row (see the module docs): a chunk of one sample, so the
+    /// estimator's update has one caller per estimator and scalar type ([`Wrapped::run_chunk`])
+    /// and the compiler inlines it there.
     fn one(&mut self, s: &Sample) -> Result<(), Error> {
-        if !step_is_valid(s.dt) {
-            return Err(Error::InvalidTimeStep);
-        }
-        let e = self.k.estimator_mut();
-        let sample = e.sample_from_f64(s.gyr, s.acc, s.mag, s.dt);
-        e.update_sample(&sample).map(|_| ())
+        let sample = self
+            .k
+            .estimator()
+            .sample_from_f64(s.gyr, s.acc, s.mag, s.dt);
+        let (mut quaternion, mut bias) = ([[0.0; 4]], [[0.0; 3]]);
+        let (mut rest, mut mag_disturbed, mut rejected) = ([false], [false], [false]);
+        let out = ChunkSlices {
+            quaternion: &mut quaternion,
+            bias: &mut bias,
+            rest: &mut rest,
+            mag_disturbed: &mut mag_disturbed,
+            rejected: &mut rejected,
+        };
+        self.run_chunk(&[sample], &[step_is_valid(s.dt)], out).1
     }
 
     /// The batch loop over `rows` (an iterator, so the input layout is resolved at compile
@@ -762,7 +780,14 @@ impl<K: Kernel> Wrapped<K> {
             if len == 0 {
                 break;
             }
-            rejected += self.run_chunk(&samples[..len], &valid[..len], &mut chunk);
+            let out_chunk = ChunkSlices {
+                quaternion: &mut chunk.quaternion[..len],
+                bias: &mut chunk.bias[..len],
+                rest: &mut chunk.rest[..len],
+                mag_disturbed: &mut chunk.mag_disturbed[..len],
+                rejected: &mut chunk.rejected[..len],
+            };
+            rejected += self.run_chunk(&samples[..len], &valid[..len], out_chunk).0;
             let q = &mut chunk.quaternion[..len];
             if self.frame == Frame::Enu {
                 for q in q.iter_mut() {
@@ -783,25 +808,32 @@ impl<K: Kernel> Wrapped<K> {
     }
 
     /// The estimator's loop over one chunk of converted samples (`valid`: the step check's
-    /// outcome), the NED quaternion, the bias and the flags after each one. Returns the number
-    /// of rejected samples.
+    /// outcome): [`Estimator::update_sample`] of each sample that passed it, the NED
+    /// quaternion, the bias and the flags after each one written to `out`. Returns the number of
+    /// rejected samples and the last sample's outcome.
     #[inline(never)]
     fn run_chunk(
         &mut self,
         samples: &[attitude::Sample<K::T>],
         valid: &[bool],
-        out: &mut ChunkOut,
-    ) -> usize {
+        out: ChunkSlices<'_>,
+    ) -> (usize, Result<(), Error>) {
         let mut rejected = 0;
+        let mut last = Ok(());
         let outputs = out
             .quaternion
             .iter_mut()
-            .zip(&mut out.bias)
-            .zip(&mut out.rest)
-            .zip(&mut out.mag_disturbed)
-            .zip(&mut out.rejected);
+            .zip(out.bias)
+            .zip(out.rest)
+            .zip(out.mag_disturbed)
+            .zip(out.rejected);
         for ((s, ok), ((((q, b), rest), dist), rej)) in samples.iter().zip(valid).zip(outputs) {
-            let bad = !*ok || self.k.estimator_mut().update_sample(s).is_err();
+            last = if *ok {
+                self.k.estimator_mut().update_sample(s).map(|_| ())
+            } else {
+                Err(Error::InvalidTimeStep)
+            };
+            let bad = last.is_err();
             rejected += usize::from(bad);
             let e = self.k.estimator();
             *q = e.quaternion().to_array().map(|c| c.to_f64());
@@ -809,7 +841,7 @@ impl<K: Kernel> Wrapped<K> {
             (*rest, *dist) = self.k.flags();
             *rej = bad;
         }
-        rejected
+        (rejected, last)
     }
 
     #[inline(always)]
@@ -980,10 +1012,15 @@ pub fn bench_native_ahrs(
                     f.update_batch(&samples, &mut out)?;
                 }
                 NativeInput::FromF64 => {
-                    for (c, q) in out.chunks_mut(CHUNK).enumerate() {
+                    // the rows as the bindings read them (zipped iterators, no index)
+                    let mut rows = rows3(gyr)
+                        .zip(rows3(acc))
+                        .zip(rows3(mag))
+                        .zip(dt.iter().copied());
+                    for q in out.chunks_mut(CHUNK) {
                         let buffer = &mut buffer[..q.len()];
-                        for (j, s) in buffer.iter_mut().enumerate() {
-                            *s = convert(&f, c * CHUNK + j);
+                        for (s, (((g, a), m), d)) in buffer.iter_mut().zip(&mut rows) {
+                            *s = f.sample_from_f64(g, a, Some(m), d);
                         }
                         f.update_batch(buffer, q)?;
                     }

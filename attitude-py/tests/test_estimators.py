@@ -296,11 +296,16 @@ def test_hostile_inputs_never_raise_mid_batch(cls, scalar):
 
     dt = rng.choice([0.01, 0.0035, 0.0, -0.01, np.nan, 2.0, 1e-9, np.inf], size=n,
                     p=[0.6, 0.2, 0.04, 0.04, 0.04, 0.04, 0.02, 0.02])
-    out = cls(scalar=scalar).update_batch(column(), column(), column(), dt=dt)
+    gyr, acc, mag = column(), column(), column()
+    out = cls(scalar=scalar).update_batch(gyr, acc, mag, dt=dt)
     q = out["quaternion"]
     assert np.isfinite(q).all() and np.isfinite(out["bias"]).all()
     assert np.allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-3)
     assert out["rejected"].any() and not out["rejected"].all()
+    # the batch (chunks of converted rows) is the per-sample path, special values included
+    q1, b1, rej1 = loop(cls(scalar=scalar), gyr, acc, mag, dt)
+    assert np.array_equal(q, q1) and np.array_equal(out["bias"], b1)
+    assert np.array_equal(out["rejected"], rej1)
 
 
 def test_online_magnetometer_calibration_estimate(trial):
