@@ -478,6 +478,42 @@ pub struct BatchIn<'a> {
     pub dt: Steps<'a>,
 }
 
+impl<'a> BatchIn<'a> {
+    /// The number of samples: the rows that every input has (all have `N` when built as
+    /// documented; extra rows of a longer one are ignored).
+    pub fn len(&self) -> usize {
+        let mut n = (self.gyr.len() / 3).min(self.acc.len() / 3);
+        if let Some(m) = self.mag {
+            n = n.min(m.len() / 3);
+        }
+        if let Steps::Each(d) = self.dt {
+            n = n.min(d.len());
+        }
+        n
+    }
+
+    /// No samples.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Rows `start .. start + len` (clamped to [`BatchIn::len`]).
+    pub fn rows(&self, start: usize, len: usize) -> BatchIn<'a> {
+        let n = self.len();
+        let (lo, hi) = (start.min(n), start.saturating_add(len).min(n));
+        let values = |v: &'a [f64]| &v[3 * lo..3 * hi];
+        BatchIn {
+            gyr: values(self.gyr),
+            acc: values(self.acc),
+            mag: self.mag.map(values),
+            dt: match self.dt {
+                Steps::Each(d) => Steps::Each(&d[lo..hi]),
+                Steps::Constant(x) => Steps::Constant(x),
+            },
+        }
+    }
+}
+
 /// The outputs of a batch (flat row-major): [`Engine::update_batch`] appends one row per
 /// sample. Vectors, not slices, so the Python call hands fresh memory to NumPy without zeroing
 /// it first (`Vec::with_capacity`, then `PyArray::from_vec`, which does not copy).
@@ -699,9 +735,6 @@ pub fn enu(q: [f64; 4]) -> [f64; 4] {
 /// samples and outputs (about 8 kB in `f32`) stay in the L1 cache between the passes.
 const CHUNK: usize = 128;
 
-/// One input row: gyroscope, accelerometer, magnetometer (`None`: 6D), step.
-type Row = ([f64; 3], [f64; 3], Option<[f64; 3]>, f64);
-
 /// The outputs of one chunk, before they are appended to the [`BatchOut`].
 struct ChunkOut {
     quaternion: [[f64; 4]; CHUNK],
@@ -753,10 +786,10 @@ impl<K: Kernel> Wrapped<K> {
         self.run_chunk(&[sample], &[step_is_valid(s.dt)], out).1
     }
 
-    /// The batch loop over `rows` (an iterator, so the input layout is resolved at compile
-    /// time), chunk by chunk; the outputs are appended to `out`.
-    #[inline(always)]
-    fn run(&mut self, rows: impl Iterator<Item = Row>, out: &mut BatchOut) -> usize {
+    /// The batch loop, chunk by chunk: the chunk's rows converted ([`convert_rows`]),
+    /// [`Wrapped::run_chunk`], the frame change, and the outputs appended to `out`. Returns the
+    /// number of rejected samples.
+    fn run(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut) -> usize {
         let zero = [<K::T as Real>::from_i32(0); 3];
         let mut samples = [attitude::Sample::new(zero, zero, None, zero[0]); CHUNK];
         let mut valid = [false; CHUNK];
@@ -767,19 +800,18 @@ impl<K: Kernel> Wrapped<K> {
             mag_disturbed: [false; CHUNK],
             rejected: [false; CHUNK],
         };
-        let mut rows = rows;
+        let n = inp.len();
+        out.reserve(n);
         let mut rejected = 0;
-        loop {
-            let e = self.k.estimator();
-            let mut len = 0;
-            for ((slot, ok), (g, a, m, dt)) in samples.iter_mut().zip(&mut valid).zip(&mut rows) {
-                *slot = e.sample_from_f64(g, a, m, dt);
-                *ok = step_is_valid(dt);
-                len += 1;
-            }
-            if len == 0 {
-                break;
-            }
+        for start in (0..n).step_by(CHUNK) {
+            let len = CHUNK.min(n - start);
+            let rows = inp.rows(start, len);
+            convert_rows(
+                self.k.estimator(),
+                &rows,
+                &mut samples[..len],
+                &mut valid[..len],
+            );
             let out_chunk = ChunkSlices {
                 quaternion: &mut chunk.quaternion[..len],
                 bias: &mut chunk.bias[..len],
@@ -800,9 +832,6 @@ impl<K: Kernel> Wrapped<K> {
             out.mag_disturbed
                 .extend_from_slice(&chunk.mag_disturbed[..len]);
             out.rejected.extend_from_slice(&chunk.rejected[..len]);
-            if len < CHUNK {
-                break;
-            }
         }
         rejected
     }
@@ -864,9 +893,52 @@ fn row3(v: &[f64], i: usize) -> [f64; 3] {
     [v[3 * i], v[3 * i + 1], v[3 * i + 2]]
 }
 
+/// Exactly three values (a row of a `chunks_exact(3)`).
 #[inline(always)]
-fn rows3(v: &[f64]) -> impl Iterator<Item = [f64; 3]> + '_ {
-    v.chunks_exact(3).map(|c| [c[0], c[1], c[2]])
+fn array3(c: &[f64]) -> [f64; 3] {
+    [c[0], c[1], c[2]]
+}
+
+/// `samples[i]` = row `i` of `rows` converted by the estimator
+/// ([`Estimator::sample_from_f64`]), `valid[i]` its step check ([`step_is_valid`]). One loop
+/// per input layout, chosen once per call: the rows are read through `chunks_exact` of
+/// slices, which the compiler turns into an indexed loop without bounds checks.
+#[inline(always)]
+fn convert_rows<T: Real, E: Estimator<T>>(
+    e: &E,
+    rows: &BatchIn<'_>,
+    samples: &mut [attitude::Sample<T>],
+    valid: &mut [bool],
+) {
+    let slots = samples.iter_mut().zip(valid.iter_mut());
+    let readings = rows.gyr.chunks_exact(3).zip(rows.acc.chunks_exact(3));
+    let slots = slots.zip(readings);
+    match (rows.mag, rows.dt) {
+        (Some(m), Steps::Each(d)) => {
+            for (((s, ok), (g, a)), (m, &dt)) in slots.zip(m.chunks_exact(3).zip(d)) {
+                *s = e.sample_from_f64(array3(g), array3(a), Some(array3(m)), dt);
+                *ok = step_is_valid(dt);
+            }
+        }
+        (Some(m), Steps::Constant(dt)) => {
+            for (((s, ok), (g, a)), m) in slots.zip(m.chunks_exact(3)) {
+                *s = e.sample_from_f64(array3(g), array3(a), Some(array3(m)), dt);
+                *ok = step_is_valid(dt);
+            }
+        }
+        (None, Steps::Each(d)) => {
+            for (((s, ok), (g, a)), &dt) in slots.zip(d) {
+                *s = e.sample_from_f64(array3(g), array3(a), None, dt);
+                *ok = step_is_valid(dt);
+            }
+        }
+        (None, Steps::Constant(dt)) => {
+            for ((s, ok), (g, a)) in slots {
+                *s = e.sample_from_f64(array3(g), array3(a), None, dt);
+                *ok = step_is_valid(dt);
+            }
+        }
+    }
 }
 
 impl<K: Kernel> Engine for Wrapped<K> {
@@ -875,29 +947,7 @@ impl<K: Kernel> Engine for Wrapped<K> {
     }
 
     fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut) -> usize {
-        let n = inp.gyr.len() / 3;
-        out.reserve(n);
-        let gyr_acc = rows3(inp.gyr).zip(rows3(inp.acc));
-        let row = |((g, a), m), dt| (g, a, m, dt);
-        // one monomorphised loop per input layout (no per-sample branch on it)
-        match (inp.mag, inp.dt) {
-            (Some(m), Steps::Each(d)) => {
-                let rows = gyr_acc.zip(rows3(m).map(Some)).zip(d.iter().copied());
-                self.run(rows.map(|(x, dt)| row(x, dt)), out)
-            }
-            (Some(m), Steps::Constant(d)) => {
-                let rows = gyr_acc.zip(rows3(m).map(Some));
-                self.run(rows.map(|x| row(x, d)), out)
-            }
-            (None, Steps::Each(d)) => {
-                let rows = gyr_acc.zip(std::iter::repeat(None)).zip(d.iter().copied());
-                self.run(rows.map(|(x, dt)| row(x, dt)), out)
-            }
-            (None, Steps::Constant(d)) => {
-                let rows = gyr_acc.zip(std::iter::repeat(None));
-                self.run(rows.map(|x| row(x, d)), out)
-            }
-        }
+        self.run(inp, out)
     }
 
     fn quaternion(&self) -> [f64; 4] {
@@ -1001,6 +1051,13 @@ pub fn bench_native_ahrs(
         };
         let zero = [T::from_i32(0); 3];
         let mut buffer = [attitude::Sample::new(zero, zero, None, zero[0]); CHUNK];
+        let mut valid = [false; CHUNK];
+        let rows = BatchIn {
+            gyr,
+            acc,
+            mag: Some(mag),
+            dt: Steps::Each(dt),
+        };
         let mut out = vec![Quaternion::identity(); n];
         let mut best = f64::INFINITY;
         let mut check = 0.0;
@@ -1012,16 +1069,10 @@ pub fn bench_native_ahrs(
                     f.update_batch(&samples, &mut out)?;
                 }
                 NativeInput::FromF64 => {
-                    // the rows as the bindings read them (zipped iterators, no index)
-                    let mut rows = rows3(gyr)
-                        .zip(rows3(acc))
-                        .zip(rows3(mag))
-                        .zip(dt.iter().copied());
-                    for q in out.chunks_mut(CHUNK) {
-                        let buffer = &mut buffer[..q.len()];
-                        for (s, (((g, a), m), d)) in buffer.iter_mut().zip(&mut rows) {
-                            *s = f.sample_from_f64(g, a, Some(m), d);
-                        }
+                    // the rows converted as the bindings convert them
+                    for (c, q) in out.chunks_mut(CHUNK).enumerate() {
+                        let (buffer, valid) = (&mut buffer[..q.len()], &mut valid[..q.len()]);
+                        convert_rows(&f, &rows.rows(c * CHUNK, q.len()), buffer, valid);
                         f.update_batch(buffer, q)?;
                     }
                 }
