@@ -83,12 +83,14 @@ def main(repeats=7):
     except ImportError:
         print("imufusion not installed: skipped")
     print(f"{n} samples, fastest of {repeats} passes")
-    print(f"{'':34} {'ns/sample':>10} {'/ converted':>12} {'/ from f64':>11} {'/ update_batch':>15}")
+    head = f"{'ns/sample':>10} {'/ converted':>12} {'/ from f64':>11} {'/ update_batch':>15}"
+    print(f"{'':34} {head}")
     for name, s in rows:
         print(f"{name:34} {s * 1e9:10.1f} {s / rs:12.3f} {s / rf:11.3f} {s / py:15.3f}")
-    print(f"update_batch over the Rust batch path from the same f64 rows: {100 * (py / rf - 1):+.1f} %")
-    print(f"update_batch over the Rust batch path on converted samples: {100 * (py / rs - 1):+.1f} %")
-    print(f"update_batch over its own loop run from Rust: {100 * (py / en - 1):+.1f} %")
+    over = lambda base: f"{100 * (py / base - 1):+.1f} %"
+    print(f"update_batch over the Rust batch path from the same f64 rows: {over(rf)}")
+    print(f"update_batch over the Rust batch path on converted samples: {over(rs)}")
+    print(f"update_batch over its own loop run from Rust: {over(en)}")
 
 
 if __name__ == "__main__":

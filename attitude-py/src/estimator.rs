@@ -567,8 +567,8 @@ pub trait Engine: Send + Sync {
     /// # Errors
     /// The estimator's [`Error`], or the conversion's; the state is untouched then.
     fn update(&mut self, s: &Sample) -> Result<(), Error>;
-    /// Every sample of `inp` in order; the estimate after each one is appended to `out`. Never fails:
-    /// rejected samples are flagged. Returns the number of rejected samples.
+    /// Every sample of `inp` in order; the estimate after each one is appended to `out`. Never
+    /// fails: rejected samples are flagged. Returns the number of rejected samples.
     fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut) -> usize;
     /// The orientation quaternion `[w, x, y, z]`, `w ≥ 0`, in the engine's frame.
     fn quaternion(&self) -> [f64; 4];
@@ -731,8 +731,8 @@ pub fn enu(q: [f64; 4]) -> [f64; 4] {
 
 /// The samples a batch converts, runs and writes out at a time. The three passes over a chunk
 /// (the f64 rows converted into [`attitude::Sample`]s, the estimator's loop over them, the
-/// outputs appended to the batch's vectors) each stay in one tight loop, and the chunk's
-/// samples and outputs (about 8 kB in `f32`) stay in the L1 cache between the passes.
+/// outputs appended to the batch's vectors) are each one tight loop, and the chunk's samples
+/// and outputs (about 13 kB in `f32`) stay in the L1 cache between the passes.
 const CHUNK: usize = 128;
 
 /// The outputs of one chunk, before they are appended to the [`BatchOut`].
@@ -1008,9 +1008,9 @@ pub fn new_complementary(
 pub enum NativeInput {
     /// The samples converted to `T` before the clock starts: the library's batch path alone.
     Converted,
-    /// The same `f64` rows the bindings get, converted inside the timed region: chunk by chunk
-    /// ([`CHUNK`] rows, [`Estimator::sample_from_f64`]) into a buffer, each chunk then run by
-    /// [`Estimator::update_batch`] into its part of the output.
+    /// The same `f64` rows the bindings get, converted inside the timed region as the bindings
+    /// convert them: chunk by chunk (128 rows, [`Estimator::sample_from_f64`]) into a buffer,
+    /// each chunk then run by [`Estimator::update_batch`] into its part of the output.
     FromF64,
 }
 
