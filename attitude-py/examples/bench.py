@@ -1,18 +1,25 @@
-"""The Python overhead of ``Ahrs.update_batch`` (f32, 9D) over the Rust batch loop, side by
+"""The Python overhead of ``Ahrs.update_batch`` (f32, 9D) over the Rust batch path, side by
 side in one process on the shipped BROAD trial, with VQF's ``updateBatch`` and a per-sample
 ``imufusion`` loop when installed.
 
     python attitude-py/examples/bench.py [REPEATS]
 
-"Rust loop" is ``attitude._attitude._bench_rust_loop``: the plainest batch loop a Rust user writes,
-``Ahrs::<f32>::update`` per sample over samples already converted to f32, the quaternion read
-after each (no Python, no conversion, no output arrays). "Python" is the whole
-``update_batch`` call from Python: argument checks, f64 -> f32 conversion and the replay's
-per-sample rules, the loop, and building the output arrays. Each figure is the fastest of
-REPEATS passes (default 7), interleaved so all see the same machine load. "Rust loop of
-update_batch" is the bindings' own loop called from Rust with preallocated outputs (the same
-per-sample work as update_batch: f64 inputs converted and checked as the replay does, bias and
-flags written): the difference to it is the cost of the Python call itself.
+The rows (``attitude._attitude._bench_rust_loop`` times the Rust ones, GIL released):
+
+* "Rust update_batch, converted": the library's batch path, ``Estimator::update_batch`` of
+  ``Ahrs<f32>``, over samples converted to f32 before the clock starts; it writes the
+  quaternion in f32 only. The strictest baseline: it does none of the conversion.
+* "Rust update_batch, from f64": the same batch path fed from the same float64 rows the Python
+  call gets, the conversion (``sample_from_f64``, 128 rows at a time) timed too. The fair
+  baseline: what a Rust user with these arrays runs.
+* "bindings' loop from Rust": the bindings' own batch (``Engine::update_batch``: conversion,
+  the replay's step check, the quaternion in float64, the bias and the flags) called from
+  Rust, outputs in memory written before: the difference to the Python row is the Python call.
+* "attitude.Ahrs f32 update_batch": the whole call from Python (argument checks, the batch,
+  the output arrays).
+
+Each figure is the fastest of REPEATS passes (default 7), interleaved so all see the same
+machine load; the imufusion loop (with ``compare.py``'s settings) runs REPEATS // 3 passes.
 """
 
 import sys
@@ -21,7 +28,7 @@ import time
 import numpy as np
 
 import attitude
-from compare import load_trial
+from compare import imufusion_filter, load_trial
 
 
 def best(f, repeats):
@@ -41,17 +48,19 @@ def main(repeats=7):
     dt = attitude.dt_from_timestamps(d["t"])
     ts = float(np.median(dt))
     bench = attitude._attitude._bench_rust_loop
-    res = {"python": [], "rust": [], "engine": []}
+    res = {"python": [], "rust": [], "rust_f64": [], "engine": []}
     for _ in range(repeats):
         res["python"].append(
             best(lambda: attitude.Ahrs(scalar="f32").update_batch(gyr, acc, mag, dt=dt), 1) / n
         )
-        res["rust"].append(bench(gyr, acc, mag, dt, "f32", 1)[0])
-        res["engine"].append(bench(gyr, acc, mag, dt, "f32", 1, True)[0])
-    py, rs, en = min(res["python"]), min(res["rust"]), min(res["engine"])
+        res["rust"].append(bench(gyr, acc, mag, dt, "f32", 1, "converted")[0])
+        res["rust_f64"].append(bench(gyr, acc, mag, dt, "f32", 1, "f64")[0])
+        res["engine"].append(bench(gyr, acc, mag, dt, "f32", 1, "engine")[0])
+    py, rs, rf, en = (min(res[k]) for k in ("python", "rust", "rust_f64", "engine"))
     rows = [
-        ("Rust loop, Ahrs f32 9D", rs),
-        ("Rust loop of update_batch (no Py)", en),
+        ("Rust update_batch, converted", rs),
+        ("Rust update_batch, from f64", rf),
+        ("bindings' loop from Rust", en),
         ("attitude.Ahrs f32 update_batch", py),
     ]
     try:
@@ -62,26 +71,26 @@ def main(repeats=7):
     except ImportError:
         print("vqf not installed: skipped")
     try:
-        import imufusion
-
         g, a = np.rad2deg(gyr), acc / 9.81
 
         def fusion():
-            ahrs = imufusion.Ahrs()
-            ahrs.set_settings(imufusion.AhrsSettings(sample_rate=1.0 / ts))
+            ahrs, bias = imufusion_filter(1.0 / ts)
             for i in range(n):
-                ahrs.update(g[i], a[i], mag[i])
+                ahrs.update(bias.update(g[i]), a[i], mag[i])
                 ahrs.get_quaternion()
 
         rows.append(("imufusion per-sample loop", best(fusion, max(1, repeats // 3)) / n))
     except ImportError:
         print("imufusion not installed: skipped")
     print(f"{n} samples, fastest of {repeats} passes")
-    print(f"{'':34} {'ns/sample':>10} {'/ Rust loop':>12} {'/ update_batch':>15}")
+    head = f"{'ns/sample':>10} {'/ converted':>12} {'/ from f64':>11} {'/ update_batch':>15}"
+    print(f"{'':34} {head}")
     for name, s in rows:
-        print(f"{name:34} {s * 1e9:10.1f} {s / rs:12.3f} {s / py:15.3f}")
-    print(f"update_batch over the Rust loop: {100 * (py / rs - 1):+.1f} %")
-    print(f"update_batch over its own loop run from Rust: {100 * (py / en - 1):+.1f} %")
+        print(f"{name:34} {s * 1e9:10.1f} {s / rs:12.3f} {s / rf:11.3f} {s / py:15.3f}")
+    over = lambda base: f"{100 * (py / base - 1):+.1f} %"
+    print(f"update_batch over the Rust batch path from the same f64 rows: {over(rf)}")
+    print(f"update_batch over the Rust batch path on converted samples: {over(rs)}")
+    print(f"update_batch over its own loop run from Rust: {over(en)}")
 
 
 if __name__ == "__main__":
