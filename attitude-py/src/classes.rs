@@ -40,6 +40,30 @@ fn to_value(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
     if let Ok(x) = obj.extract::<f64>() {
         return Ok(Value::Float(x));
     }
+    if let Ok(d) = obj.downcast::<PyDict>() {
+        // a calibration x^ = A x + B: {"a": (3, 3), "b": (3,)}
+        let part = |key: &str, shape: &[usize]| -> PyResult<Vec<f64>> {
+            let item = d.get_item(key)?.ok_or_else(|| {
+                value_error(
+                    name,
+                    format!("expected the keys 'a' and 'b', '{key}' is missing"),
+                )
+            })?;
+            let a = float_array(&item, name)?;
+            if a.shape() != shape {
+                return Err(value_error(
+                    name,
+                    format!("'{key}' must have shape {shape:?}, got {:?}", a.shape()),
+                ));
+            }
+            Ok(data(&a, name)?.to_vec())
+        };
+        let (a, b) = (part("a", &[3, 3])?, part("b", &[3])?);
+        return Ok(Value::Calibration(
+            [0, 1, 2].map(|i| [0, 1, 2].map(|j| a[3 * i + j])),
+            [b[0], b[1], b[2]],
+        ));
+    }
     let a = float_array(obj, name)?;
     let d = data(&a, name)?;
     match a.shape() {
@@ -59,6 +83,15 @@ fn from_value<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
         Value::Str(s) => PyString::new(py, s).into_any(),
         Value::Vec3(v) => array(py, v.to_vec(), &[3])?,
         Value::Mat3(m) => array(py, m.iter().flatten().copied().collect(), &[3, 3])?,
+        Value::Calibration(a, b) => {
+            let d = PyDict::new(py);
+            d.set_item(
+                "a",
+                array(py, a.iter().flatten().copied().collect(), &[3, 3])?,
+            )?;
+            d.set_item("b", array(py, b.to_vec(), &[3])?)?;
+            d.into_any()
+        }
     })
 }
 
@@ -312,7 +345,10 @@ macro_rules! common_methods {
 /// tau_mag_ref=20.0, mag_min_undisturbed_time=0.5, mag_new_time=20.0, mag_new_first_time=5.0,
 /// mag_new_min_gyr=20 deg/s, mag_max_rejection_time=60.0, mag_rejection_factor=2.0,
 /// mag_field=None, correction_interval=0.04, mounting=None (a 3 x 3 sensor -> body rotation),
-/// mag_online_calibration=False), and max_dt=1.0: a step longer than this (s) is rejected (the
+/// mag_calibration=None, acc_calibration=None, gyro_calibration=None (known calibrations
+/// x^ = A x + B as dicts {'a': (3, 3), 'b': (3,)}, the form attitude.calibration.ellipsoid
+/// returns; the gyroscope's in rad/s), mag_online_calibration=False,
+/// gyro_online_calibration=False), and max_dt=1.0: a step longer than this (s) is rejected (the
 /// Rust replay's gap rule). The `config` property lists the values in force.
 ///
 /// An unknown keyword raises TypeError; a value the library refuses raises AttitudeError.
@@ -373,6 +409,29 @@ impl PyAhrs {
             )?;
             d.set_item("determined", e.determined)?;
             d.set_item("applied", e.applied)?;
+        }
+        Ok(d)
+    }
+
+    /// The online gyroscope calibration's current estimate (see the keyword
+    /// `gyro_online_calibration`): a dict with "correction" (3, 3), the matrix A applied to
+    /// the bias-corrected rate (w = A w_m), "estimate" and "sigma" (3, 3), the estimate of
+    /// E = I - A (fractions, determined or not) and its standard deviations, and "applied"
+    /// (3, 3) booleans, the entries applied.
+    #[getter]
+    fn gyro_calibration<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        if let Some(e) = self.core.engine.gyro_calibration() {
+            let m = |x: [[f64; 3]; 3]| array(py, x.iter().flatten().copied().collect(), &[3, 3]);
+            d.set_item("correction", m(e.correction)?)?;
+            d.set_item("estimate", m(e.estimate)?)?;
+            d.set_item("sigma", m(e.sigma)?)?;
+            let applied: Vec<Vec<bool>> = e.applied.iter().map(|r| r.to_vec()).collect();
+            d.set_item(
+                "applied",
+                numpy::PyArray2::from_vec2(py, &applied)
+                    .map_err(|e| value_error("applied", e.to_string()))?,
+            )?;
         }
         Ok(d)
     }

@@ -15,6 +15,7 @@
 //!
 //! A rejected sample leaves the state untouched and keeps the previous estimate and flags.
 
+use attitude::ahrs::mag_calibration::Calibration;
 use attitude::ahrs::{Ahrs, AhrsConfig};
 use attitude::filter::{ComplementaryFilter, Config};
 use attitude::integrate::{Exponential, RenormMethod, RenormPolicy};
@@ -118,6 +119,8 @@ pub enum Value {
     Mat3([[f64; 3]; 3]),
     /// A string.
     Str(String),
+    /// A calibration `x̂ = A x + B` (`{"a": (3, 3), "b": (3,)}`).
+    Calibration([[f64; 3]; 3], [f64; 3]),
 }
 
 /// Why a configuration keyword was refused.
@@ -157,7 +160,11 @@ pub const AHRS_KEYWORDS: &[&str] = &[
     "mag_field",
     "correction_interval",
     "mounting",
+    "mag_calibration",
+    "acc_calibration",
     "mag_online_calibration",
+    "gyro_calibration",
+    "gyro_online_calibration",
     "max_dt",
 ];
 
@@ -209,11 +216,34 @@ impl AhrsSpec {
             "mag_rejection_factor" => &mut c.mag_rejection_factor,
             "correction_interval" => &mut c.correction_interval,
             "max_dt" => &mut self.max_dt,
-            "mag_online_calibration" => {
-                c.mag_online_calibration = match v {
+            "mag_online_calibration" | "gyro_online_calibration" => {
+                let on = match v {
                     Value::Bool(b) => *b,
                     _ => return Err(ConfigError::BadValue(name.into(), "True or False")),
                 };
+                if name == "mag_online_calibration" {
+                    c.mag_online_calibration = on;
+                } else {
+                    c.gyro_online_calibration = on;
+                }
+                return Ok(());
+            }
+            "mag_calibration" | "acc_calibration" | "gyro_calibration" => {
+                let k = match v {
+                    Value::None => None,
+                    Value::Calibration(a, b) => Some(Calibration { a: *a, b: *b }),
+                    _ => {
+                        return Err(ConfigError::BadValue(
+                            name.into(),
+                            "None or a dict {'a': (3, 3), 'b': (3,)} of x^ = A x + B",
+                        ))
+                    }
+                };
+                match name {
+                    "mag_calibration" => c.mag_calibration = k,
+                    "acc_calibration" => c.acc_calibration = k,
+                    _ => c.gyro_calibration = k,
+                }
                 return Ok(());
             }
             "mounting" => {
@@ -282,6 +312,15 @@ impl AhrsSpec {
             "mag_field" => return Some(c.mag_field.map_or(Value::None, Value::Vec3)),
             "mounting" => return Some(c.mounting.map_or(Value::None, Value::Mat3)),
             "mag_online_calibration" => return Some(Value::Bool(c.mag_online_calibration)),
+            "gyro_online_calibration" => return Some(Value::Bool(c.gyro_online_calibration)),
+            "mag_calibration" | "acc_calibration" | "gyro_calibration" => {
+                let k = match name {
+                    "mag_calibration" => c.mag_calibration,
+                    "acc_calibration" => c.acc_calibration,
+                    _ => c.gyro_calibration,
+                };
+                return Some(k.map_or(Value::None, |k| Value::Calibration(k.a, k.b)));
+            }
             _ => return None,
         }))
     }
@@ -585,6 +624,21 @@ pub trait Engine: Send + Sync {
     fn reset(&mut self);
     /// The online magnetometer calibration's estimate (`Ahrs` only).
     fn mag_calibration(&self) -> Option<MagCalibrationValues>;
+    /// The online gyroscope calibration's estimate (`Ahrs` only).
+    fn gyro_calibration(&self) -> Option<GyroCalibrationValues>;
+}
+
+/// [`attitude::ahrs::gyro_calibration::GyroCalibrationEstimate`] in `f64`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GyroCalibrationValues {
+    /// The correction `A = I − E` applied to the rate, row-major.
+    pub correction: [[f64; 3]; 3],
+    /// The estimate of `E` (fractions).
+    pub estimate: [[f64; 3]; 3],
+    /// The standard deviations of `E`'s entries.
+    pub sigma: [[f64; 3]; 3],
+    /// The entries applied.
+    pub applied: [[bool; 3]; 3],
 }
 
 /// [`attitude::ahrs::mag_calibration::MagCalibrationEstimate`] in `f64`.
@@ -967,6 +1021,16 @@ impl<K: Kernel> Engine for Wrapped<K> {
     }
     fn mag_calibration(&self) -> Option<MagCalibrationValues> {
         self.k.mag_calibration()
+    }
+    fn gyro_calibration(&self) -> Option<GyroCalibrationValues> {
+        let e = self.k.estimator().gyro_calibration()?;
+        let f = |m: [[K::T; 3]; 3]| m.map(|r| r.map(|x| x.to_f64()));
+        Some(GyroCalibrationValues {
+            correction: f(e.correction),
+            estimate: f(e.estimate),
+            sigma: f(e.sigma),
+            applied: e.applied,
+        })
     }
 }
 

@@ -332,3 +332,38 @@ def test_online_magnetometer_calibration_estimate(trial):
     assert attitude.ComplementaryFilter().config is not None
     with pytest.raises((TypeError, ValueError)):
         attitude.Ahrs(mag_online_calibration=1.5)
+
+
+def test_gyroscope_calibrations(trial):
+    """Issue 17's gyroscope distortion g' = (I + diag(s)) g, s = (+2, -1.5, +0.5) %, on the
+    shipped trial: the known inverse (gyro_calibration) gives the undistorted estimates within
+    1e-6 in every quaternion component (f64, the inverse is exact to 1e-16); the online estimate
+    (gyro_online_calibration) learns the x and y scale factors of the distortion within 0.1 %
+    of the truth relative to the undistorted trial's own estimate (docs/accuracy.md: 0.003 and
+    0.004 % measured), and applies them; the keywords round-trip through `config`."""
+    gyr, acc, mag = trial["gyr"], trial["acc"], trial["mag"]
+    dt = attitude.dt_from_timestamps(trial["t"])
+    s = np.array([0.02, -0.015, 0.005])
+    distorted = gyr * (1.0 + s)
+    known = {"a": np.diag(1.0 / (1.0 + s)), "b": np.zeros(3)}
+    clean = attitude.Ahrs(scalar="f64").update_batch(gyr, acc, mag, dt=dt)["quaternion"]
+    fixed = attitude.Ahrs(scalar="f64", gyro_calibration=known)
+    q = fixed.update_batch(distorted, acc, mag, dt=dt)["quaternion"]
+    assert np.max(np.abs(q - clean)) < 1e-6
+    assert np.allclose(fixed.config["gyro_calibration"]["a"], known["a"])
+    learnt = {}
+    for name, g in (("clean", gyr), ("distorted", distorted)):
+        f = attitude.Ahrs(scalar="f32", gyro_online_calibration=True)
+        f.update_batch(g, acc, mag, dt=dt)
+        learnt[name] = f.gyro_calibration
+    e, c = learnt["distorted"], learnt["clean"]
+    assert e["correction"].shape == (3, 3) and e["applied"].dtype == bool
+    truth = s / (1.0 + s)
+    for i in (0, 1):
+        assert abs(e["estimate"][i, i] - c["estimate"][i, i] - truth[i]) < 0.001
+        assert e["applied"][i, i]
+    assert attitude.Ahrs().config["gyro_online_calibration"] is False
+    with pytest.raises(ValueError, match="gyro_calibration"):
+        attitude.Ahrs(gyro_calibration={"a": np.eye(3)})
+    with pytest.raises(ValueError, match="gyro_calibration"):
+        attitude.Ahrs(gyro_calibration={"a": np.eye(2), "b": np.zeros(3)})

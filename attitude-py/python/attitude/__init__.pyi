@@ -90,9 +90,18 @@ class Ahrs(_Estimator):
         mag_field: Optional[Vec3] = ...,
         correction_interval: float = ...,
         mounting: Optional[Sequence[Sequence[float]]] = ...,
+        mag_calibration: Optional[Dict[str, Any]] = ...,
+        acc_calibration: Optional[Dict[str, Any]] = ...,
         mag_online_calibration: bool = ...,
+        gyro_calibration: Optional[Dict[str, Any]] = ...,
+        gyro_online_calibration: bool = ...,
         max_dt: float = ...,
     ) -> None: ...
+    @property
+    def gyro_calibration(self) -> Dict[str, Any]:
+        """The online gyroscope calibration's estimate: "correction" (3, 3), the matrix A
+        applied to the rate, "estimate" and "sigma" (3, 3) of E = I - A (fractions), "applied"
+        (3, 3) booleans."""
     @property
     def mag_calibration(self) -> Dict[str, Any]:
         """The online magnetometer calibration's estimate: "a" (3, 3), "b" (3,) of
