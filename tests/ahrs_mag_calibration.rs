@@ -519,3 +519,213 @@ fn ahrs_learns_and_applies_the_calibration() {
     ahrs_learns::<f32>();
     ahrs_learns::<I8F24>();
 }
+
+// The magnetometer-only path: `FieldNormCalibration` (a recursive ellipsoid fit).
+
+use attitude::ahrs::mag_calibration::FieldNormCalibration;
+
+/// Feeds `blocks` readings of a random tumble (sensor frame, no rotation information) to a
+/// fresh field-norm estimator.
+fn norm_tumble<T: Real>(
+    case: &Case,
+    unit: f64,
+    noise: f64,
+    blocks: usize,
+    seed: u64,
+) -> (FieldNormCalibration<T>, Tumble, Rng) {
+    let mut motion = Tumble::new(seed);
+    let mut rng = Rng(seed ^ 0x9e37_79b9);
+    let mut cal = FieldNormCalibration::<T>::new();
+    for _ in 0..blocks {
+        let q = motion.next(3.0);
+        let m = reading(case, q, unit, noise, &mut rng);
+        cal.learn(&to_t::<T, 3>(m));
+    }
+    (cal, motion, rng)
+}
+
+fn norm_errors<T: Real>(cal: &FieldNormCalibration<T>, case: &Case, unit: f64) -> (f64, f64) {
+    let est = cal.estimate();
+    let b = est.hard_iron.map(|x| x.to_f64() / unit);
+    let eb = ((b[0] - case.b[0]).powi(2) + (b[1] - case.b[1]).powi(2) + (b[2] - case.b[2]).powi(2))
+        .sqrt();
+    let a = est.calibration.a.map(|r| r.map(|x| x.to_f64()));
+    let mut p = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            p[i][j] = (0..3).map(|k| a[i][k] * case.s[k][j]).sum();
+        }
+    }
+    let alpha = (p[0][0] + p[1][1] + p[2][2]) / 3.0;
+    let mut es = 0.0;
+    for i in 0..3 {
+        for j in 0..3 {
+            let d = p[i][j] / alpha - if i == j { 1.0 } else { 0.0 };
+            es += d * d;
+        }
+    }
+    (eb, es.sqrt())
+}
+
+/// Random hard iron (|b_i| ≤ 0.6 |B|, and 8 cases up to 1.0 |B|) and symmetric soft iron
+/// (diagonal ±15 %, off-diagonal ±4.5 %), 0.5 % noise per reading, 3000 readings of tumbling,
+/// no rotation information: determined and applied, hard iron within `b_bound` |B|, soft iron
+/// (as [`soft_iron_error`]) within `s_bound`.
+fn norm_converges<T: Real>(b_bound: f64, s_bound: f64, unit: f64) {
+    let mut rng = Rng(17);
+    let (mut worst_b, mut worst_s) = (0.0f64, 0.0f64);
+    for seed in 1..=16u64 {
+        let b_max = if seed <= 8 { 0.6 } else { 1.0 };
+        let case = random_case(&mut rng, b_max, 0.15);
+        let (cal, _, _) = norm_tumble::<T>(&case, unit, 0.005, 3000, seed);
+        let (eb, es) = norm_errors(&cal, &case, unit);
+        println!(
+            "{} field norm, seed {seed}: hard iron error {eb:.5}, soft iron {es:.5}",
+            T::NAME
+        );
+        assert!(
+            cal.determined() && cal.is_applied(),
+            "{} seed {seed}",
+            T::NAME
+        );
+        assert!(eb < b_bound, "{} seed {seed}: hard iron {eb}", T::NAME);
+        assert!(es < s_bound, "{} seed {seed}: soft iron {es}", T::NAME);
+        worst_b = worst_b.max(eb);
+        worst_s = worst_s.max(es);
+    }
+    println!(
+        "{} field norm: worst hard iron error {worst_b:.5} |B|, soft iron {worst_s:.5}",
+        T::NAME
+    );
+}
+
+/// Bounds of the field-norm convergence tests (|B| units; see the measured figures they print).
+const NORM_B_BOUND: f64 = 0.003;
+const NORM_S_BOUND: f64 = 0.006;
+
+#[test]
+fn field_norm_converges_f64() {
+    norm_converges::<f64>(NORM_B_BOUND, NORM_S_BOUND, 44.0);
+}
+
+#[test]
+fn field_norm_converges_f32() {
+    norm_converges::<f32>(NORM_B_BOUND, NORM_S_BOUND, 44.0);
+}
+
+#[test]
+fn field_norm_converges_i8f24() {
+    // readings in a unit the fixed-point range holds (|B| = 4)
+    norm_converges::<I8F24>(NORM_B_BOUND, NORM_S_BOUND, 4.0);
+}
+
+/// A calibrated magnetometer (no hard or soft iron): the estimate is determined but never
+/// applied, and `calibrate` returns the readings unchanged.
+fn norm_calibrated_not_applied<T: Real>(unit: f64) {
+    let case = Case {
+        b: [0.0; 3],
+        s: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+    };
+    let (cal, mut motion, mut rng) = norm_tumble::<T>(&case, unit, 0.005, 3000, 9);
+    assert!(cal.determined(), "{}", T::NAME);
+    assert!(!cal.is_applied(), "{}", T::NAME);
+    let m = to_t::<T, 3>(reading(&case, motion.next(3.0), unit, 0.005, &mut rng));
+    assert_eq!(cal.calibrate(&m), m);
+}
+
+#[test]
+fn field_norm_leaves_a_calibrated_magnetometer_alone() {
+    norm_calibrated_not_applied::<f64>(44.0);
+    norm_calibrated_not_applied::<f32>(44.0);
+    norm_calibrated_not_applied::<I8F24>(4.0);
+}
+
+/// Issue 13's distortion, converged after 3000 readings; then at rest, under a passing magnet
+/// and under small rotations the estimate does not move.
+fn norm_disturbances<T: Real>(unit: f64) {
+    let case = issue_case();
+    let (mut cal, mut motion, mut rng) = norm_tumble::<T>(&case, unit, 0.005, 3000, 3);
+    assert!(cal.determined() && cal.is_applied());
+    // rest: one orientation for 1000 readings
+    let q = motion.next(3.0);
+    cal.learn(&to_t::<T, 3>(reading(&case, q, unit, 0.005, &mut rng)));
+    let after_one = cal.state();
+    for _ in 0..1000 {
+        let m = reading(&case, q, unit, 0.005, &mut rng);
+        assert_eq!(cal.learn(&to_t::<T, 3>(m)), BlockOutcome::NotExcited);
+    }
+    assert_eq!(cal.state(), after_one);
+    // ±4° about x around the last orientation
+    for k in 0..1000 {
+        let a = 4f64.to_radians() * (k as f64 * 0.3).sin() / 2.0;
+        let q = normalise(qmul(q, [a.cos(), a.sin(), 0.0, 0.0]));
+        let m = reading(&case, q, unit, 0.005, &mut rng);
+        assert_eq!(cal.learn(&to_t::<T, 3>(m)), BlockOutcome::NotExcited);
+    }
+    assert_eq!(cal.state(), after_one);
+    // a magnet passing: a field of up to 0.37 |B| growing and fading over 50 readings, while
+    // turning (in the sensor frame: it moves with the board)
+    let before = cal.estimate().hard_iron.map(|x| x.to_f64() / unit);
+    let mut rejected = 0;
+    for k in 0..50 {
+        let s = (core::f64::consts::PI * k as f64 / 50.0).sin();
+        let q = motion.next(3.0);
+        let mut m = reading(&case, q, unit, 0.005, &mut rng);
+        let extra = rot_t(q, [0.3 * s, -0.2 * s, 0.1 * s]);
+        for i in 0..3 {
+            m[i] += extra[i] * unit;
+        }
+        rejected += usize::from(cal.learn(&to_t::<T, 3>(m)) == BlockOutcome::Rejected);
+    }
+    let after = cal.estimate().hard_iron.map(|x| x.to_f64() / unit);
+    let moved = (0..3)
+        .map(|i| (after[i] - before[i]).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "{} field norm: magnet: {rejected} of 50 readings rejected, hard iron moved {moved:.5} |B|",
+        T::NAME
+    );
+    assert!(moved < 2e-3, "{} moved {moved}", T::NAME);
+    assert!(rejected >= 25, "{rejected}");
+    assert!(cal.determined());
+}
+
+#[test]
+fn field_norm_does_not_move_on_disturbances() {
+    norm_disturbances::<f64>(44.0);
+    norm_disturbances::<f32>(44.0);
+    norm_disturbances::<I8F24>(4.0);
+}
+
+fn norm_invalid_input<T: Real>(unit: f64, bad: T) {
+    let case = issue_case();
+    let (mut cal, _, _) = norm_tumble::<T>(&case, unit, 0.005, 3000, 3);
+    let before = cal;
+    assert_eq!(cal.learn(&[bad, T::one(), T::one()]), BlockOutcome::Invalid);
+    assert_eq!(cal, before);
+    let mut fresh = FieldNormCalibration::<T>::new();
+    assert_eq!(fresh.learn(&[T::zero(); 3]), BlockOutcome::Invalid);
+    assert_eq!(fresh, FieldNormCalibration::<T>::new());
+    let mut s = cal.state();
+    s.parameters[2] = bad;
+    assert!(cal.set_state(&s).is_err());
+    assert_eq!(cal, before);
+    // a saved determined state is applied at once, with the same calibration
+    let mut next = FieldNormCalibration::<T>::new();
+    next.set_state(&before.state()).unwrap();
+    assert!(next.is_applied());
+    let (a, b) = (before.estimate().hard_iron, next.estimate().hard_iron);
+    for i in 0..3 {
+        assert!(
+            (a[i].to_f64() - b[i].to_f64()).abs() < 1e-5 * unit,
+            "{a:?} {b:?}"
+        );
+    }
+}
+
+#[test]
+fn field_norm_invalid_input_and_restore() {
+    norm_invalid_input::<f64>(44.0, f64::NAN);
+    norm_invalid_input::<f32>(44.0, f32::INFINITY);
+    norm_invalid_input::<I8F24>(4.0, I8F24::MAX);
+}

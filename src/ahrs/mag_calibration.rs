@@ -71,6 +71,12 @@
 //! or a later change by more than [`RESET_CHANGE`], resets the heading filter's information
 //! (it re-converges as a running mean) and sets the magnetic reference to the calibrated field.
 //!
+//! # Without a gyroscope
+//! A stream of magnetometer readings alone is calibrated by [`FieldNormCalibration`]
+//! ([`field_norm`]): a recursive ellipsoid fit (the field's norm is constant) with the same
+//! gating, determination and application rules. `Ahrs` always has a gyroscope and uses the
+//! gyro-aided model above.
+//!
 //! # Status
 //! Default off ([`super::AhrsConfig::mag_online_calibration`]); what it reaches and costs is
 //! measured in `docs/accuracy.md`. A saved calibration ([`MagCalibration::set_state`]) or the
@@ -80,6 +86,10 @@
 
 // matrices and vectors indexed together: a range loop is the clearest form
 #![allow(clippy::needless_range_loop)]
+
+pub mod field_norm;
+
+pub use field_norm::{FieldNormCalibration, FieldNormState};
 
 use super::quat::{conj, qmul, Q, V};
 use super::regression::{RecursiveRegression, Rejection};
