@@ -729,3 +729,93 @@ fn field_norm_invalid_input_and_restore() {
     norm_invalid_input::<f32>(44.0, f32::INFINITY);
     norm_invalid_input::<I8F24>(4.0, I8F24::MAX);
 }
+
+/// The real BNO055 tumble (`../shared/data/bno055/tumble_MAG.csv`, a magnetometer without a
+/// gyroscope; README there; the data carry no license and are not copied here, so the test
+/// prints a note and returns where the folder is absent). The readings (1 count = 1/16 µT),
+/// in their order, through the field-norm estimator: the relative norm spread (std / mean) of
+/// all readings calibrated with its final estimate is within 1.5× that of the offline
+/// ellipsoid fit on all of them (4.0 %). Also printed: the spread of the readings as they come
+/// out of `calibrate` after it is first applied (causal).
+fn bno055_field_norm<T: Real>(unit_ut: f64) -> Option<(f64, f64)> {
+    use attitude::calibration::ellipsoid::{calibrate_ellipsoid, norm_stats};
+    use attitude::so3::Vector3;
+    let path = format!(
+        "{}/../shared/data/bno055/tumble_MAG.csv",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        println!("note: {path} not found; skipping the BNO055 field-norm test");
+        return None;
+    };
+    let counts: Vec<[f64; 3]> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.trim().parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    assert_eq!(counts.len(), 1228);
+    let ut: Vec<Vector3<f64>> = counts
+        .iter()
+        .map(|c| Vector3::new(c[0], c[1], c[2]) / 16.0)
+        .collect();
+    let offline = calibrate_ellipsoid(&ut, 20).unwrap();
+    let off = norm_stats(&ut, Some(&offline)).unwrap();
+    let off_rel = off.std / off.mean;
+    let mut cal = FieldNormCalibration::<T>::new();
+    let mut causal = vec![];
+    let mut applied_at = None;
+    let mut accepted = 0;
+    for (k, p) in ut.iter().enumerate() {
+        let m = to_t::<T, 3>([p.x / unit_ut, p.y / unit_ut, p.z / unit_ut]);
+        accepted += usize::from(cal.learn(&m) == BlockOutcome::Updated);
+        if cal.is_applied() {
+            applied_at.get_or_insert(k);
+            let c = cal.calibrate(&m).map(|x| x.to_f64());
+            causal.push(Vector3::new(c[0], c[1], c[2]));
+        }
+    }
+    let est = cal.estimate();
+    assert!(est.determined && est.applied, "{}", T::NAME);
+    let a = est.calibration.a.map(|r| r.map(|x| x.to_f64()));
+    let b = est.calibration.b.map(|x| x.to_f64() * unit_ut);
+    let online = attitude::calibration::ellipsoid::EllipsoidCalibration {
+        a: attitude::so3::Matrix3::from_fn(|i, j| a[i][j]),
+        b: Vector3::new(b[0], b[1], b[2]),
+    };
+    let on = norm_stats(&ut, Some(&online)).unwrap();
+    let on_rel = on.std / on.mean;
+    let causal = norm_stats(&causal, None).unwrap();
+    let hard_iron = est.hard_iron.map(|x| x.to_f64() * unit_ut);
+    println!(
+        "BNO055 {} field norm: {accepted} of {} readings accepted, applied from reading {}; \
+         hard iron [{:.2}, {:.2}, {:.2}] uT, field {:.2} uT; relative norm spread: final \
+         estimate {:.4} ({:.2}x the offline fit's {:.4}), causal {:.4}",
+        T::NAME,
+        ut.len(),
+        applied_at.unwrap(),
+        hard_iron[0],
+        hard_iron[1],
+        hard_iron[2],
+        cal.field_norm().unwrap().to_f64() * unit_ut,
+        on_rel,
+        on_rel / off_rel,
+        off_rel,
+        causal.std / causal.mean,
+    );
+    assert!(on_rel < 1.5 * off_rel, "{} {on_rel} vs {off_rel}", T::NAME);
+    Some((on_rel, off_rel))
+}
+
+#[test]
+fn bno055_field_norm_reaches_the_offline_spread() {
+    let Some((f32_rel, _)) = bno055_field_norm::<f32>(1.0) else {
+        return;
+    };
+    bno055_field_norm::<f64>(1.0);
+    // fixed point: readings in units of 10 uT (|m| up to 9.7)
+    let (i8_rel, _) = bno055_field_norm::<I8F24>(10.0).unwrap();
+    assert!((i8_rel - f32_rel).abs() < 0.002, "{i8_rel} vs {f32_rel}");
+}

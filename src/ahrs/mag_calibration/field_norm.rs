@@ -200,7 +200,7 @@ fn inverse3<T: Real>(a: &[[T; 3]; 3]) -> Option<[[T; 3]; 3]> {
     let mut out = cof;
     for row in out.iter_mut() {
         for v in row.iter_mut() {
-            *v = *v / det;
+            *v /= det;
         }
     }
     let ok = out.iter().all(|r| T::all_valid(r));
@@ -617,7 +617,7 @@ impl<T: Real> FieldNormCalibration<T> {
         let mut a = root;
         for row in a.iter_mut() {
             for v in row.iter_mut() {
-                *v = *v * k;
+                *v *= k;
             }
         }
         let b = [
