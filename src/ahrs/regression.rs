@@ -28,7 +28,10 @@
 //! # Scaling
 //! The caller chooses the units: in fixed point, parameters, regressors and `P` must stay
 //! well inside the type's range (for `I8F24`, ±128: keep `|x|`, `|h|` of order 1 and
-//! `P ≤ 16`). An update whose result is not valid (an overflow) is discarded.
+//! `P ≤ 16`). An update whose result is not valid (an overflow) is discarded. An innovation
+//! whose chi-square distance exceeds the type's range (in I8F24 a distance above 128, e.g. a
+//! large innovation against a small `s`) is an outlier, not an invalid input: it exceeds every
+//! gate the type can hold.
 //!
 //! Users: the magnetometer calibration ([`super::mag_calibration`]); the gyroscope scale-factor
 //! calibration (issue 17) is meant to reuse it with its own regressor.
@@ -41,7 +44,8 @@ use crate::Real;
 /// Why a measurement group was not used.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Rejection<T> {
-    /// The chi-square distance of the group's innovation exceeded the gate (carries it).
+    /// The chi-square distance of the group's innovation exceeded the gate (carries it; the
+    /// type's infinity, saturated in fixed point, when the distance exceeds the type's range).
     Outlier(T),
     /// An input or the result was not a valid number (or beyond the type's range).
     Invalid,
@@ -108,7 +112,7 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
     /// sequential form (equal to `νᵀ S⁻¹ ν`), computed on a copy.
     pub fn distance<const M: usize>(&self, rows: &[[T; N]; M], y: &[T; M], noise: T) -> Option<T> {
         let mut copy = *self;
-        copy.sequential(rows, y, noise)
+        copy.sequential(rows, y, noise).ok()
     }
 
     /// Updates with the group `y_j = rowsⱼ · x + v_j` (variance `noise` each) unless its
@@ -122,7 +126,7 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
         gate: T,
     ) -> Result<T, Rejection<T>> {
         let mut next = *self;
-        let d2 = next.sequential(rows, y, noise).ok_or(Rejection::Invalid)?;
+        let d2 = next.sequential(rows, y, noise)?;
         if !(d2 <= gate) {
             return Err(Rejection::Outlier(d2));
         }
@@ -133,13 +137,16 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
         Ok(d2)
     }
 
-    /// The sequential scalar updates; `None` when a value is invalid.
+    /// The sequential scalar updates. [`Rejection::Outlier`] (carrying the type's infinity,
+    /// saturated in fixed point) when an innovation is valid but its normalised square exceeds
+    /// the type's range (it exceeds any gate the type can hold); [`Rejection::Invalid`] when a
+    /// value is invalid.
     fn sequential<const M: usize>(
         &mut self,
         rows: &[[T; N]; M],
         y: &[T; M],
         noise: T,
-    ) -> Option<T> {
+    ) -> Result<T, Rejection<T>> {
         let zero = T::zero();
         let mut d2 = zero;
         for (h, &yj) in rows.iter().zip(y.iter()) {
@@ -162,12 +169,17 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
                 s = noise;
             }
             let nu = yj - pred;
-            let w = nu / s;
-            let term = nu * w;
-            if !w.is_valid() || !term.is_valid() {
-                return None;
+            if !nu.is_valid() || !s.is_valid() {
+                return Err(Rejection::Invalid);
             }
+            // ν²/s as ν·(ν/s); where ν/s alone overflows (fixed point: |ν| > 128 s, s small)
+            // but the distance may not, as ν²/s (ν² overflows only if the distance does)
+            let w = nu / s;
+            let term = if w.is_valid() { nu * w } else { (nu * nu) / s };
             d2 += term;
+            if !term.is_valid() || !d2.is_valid() {
+                return Err(Rejection::Outlier(T::from_f64(f64::INFINITY)));
+            }
             for i in 0..N {
                 let k = u[i] / s;
                 self.estimate[i] += k * nu;
@@ -178,7 +190,7 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
                 }
             }
         }
-        Some(d2)
+        Ok(d2)
     }
 
     /// Are the estimate and the covariance valid numbers, with non-negative variances?
