@@ -393,14 +393,15 @@ fn gyro_aided_calibration_loads_into_replay() {
 /// it is applied during the movement, so the whole-phase 9D total falls well below the
 /// uncalibrated 44° (docs/accuracy.md: 24.1° in f32; issue 13's target, +1° over the
 /// undistorted 1.309°, is not met), and on the undistorted trial it is never applied, so the
-/// figure is exactly the default's.
+/// figure is exactly the default's. I8F24 makes the same gating decisions: within 0.05° of f32
+/// (issue 13's target; measured 24.0833 against 24.0847).
 #[test]
 fn online_calibration_on_a_distorted_trial() {
     let dir = scratch("online-calibration");
     let trial = dir.join("02_distorted.csv");
     distorted_trial(&trial);
-    let total = |extra: &[&str], file: &str| -> f64 {
-        let mut args = vec!["replay", "--scalar", "f32", "--frame", "enu"];
+    let total_in = |scalar: &str, extra: &[&str], file: &str| -> f64 {
+        let mut args = vec!["replay", "--scalar", scalar, "--frame", "enu"];
         args.extend_from_slice(extra);
         let out = dir.join("estimates.csv");
         args.extend_from_slice(&["--out", out.to_str().unwrap(), file]);
@@ -410,6 +411,7 @@ fn online_calibration_on_a_distorted_trial() {
         let at = e.find("9D total ").expect("BROAD metrics") + 9;
         e[at..].split(',').next().unwrap().trim().parse().unwrap()
     };
+    let total = |extra: &[&str], file: &str| total_in("f32", extra, file);
     let distorted = trial.to_str().unwrap();
     let (off, on) = (
         total(&[], distorted),
@@ -417,7 +419,12 @@ fn online_calibration_on_a_distorted_trial() {
     );
     let clean = data("broad/02_undisturbed_slow_rotation_B.csv.gz");
     let (clean_off, clean_on) = (total(&[], &clean), total(&["--mag-cal", "on"], &clean));
-    println!("distorted: off {off:.3}°, online {on:.3}°; undistorted: off {clean_off:.4}°, online {clean_on:.4}°");
+    let on_fixed = total_in("i8f24", &["--mag-cal", "on"], distorted);
+    println!("distorted: off {off:.3}°, online {on:.3}° (I8F24 {on_fixed:.4}°); undistorted: off {clean_off:.4}°, online {clean_on:.4}°");
     assert!(off > 40.0 && on < 30.0, "{off} {on}");
+    assert!(
+        (on_fixed - on).abs() < 0.05,
+        "I8F24 {on_fixed} against f32 {on}"
+    );
     assert_eq!(clean_off, clean_on);
 }

@@ -34,6 +34,15 @@
 //! ±128) neither saturates nor loses resolution. The prior standard deviations are
 //! [`PRIOR_FIELD`]·`N₀`-scaled: `c` 2, `e` 0.15 (soft iron up to ±30 %).
 //!
+//! The covariance shrinks as the calibration is learnt (variances of 1e-5 and below), where
+//! fixed point's absolute resolution (I8F24: 6e-8) would leave it a few hundred steps: the
+//! chi-square distances, and so the gating decisions, would follow rounding rather than the
+//! data. So once every standard deviation is below `1/`[`UNIT_GAIN`], the regression works on
+//! `α x`, `α m` (`α` = [`UNIT_GAIN`] = 8, an exact power of two: floats compute the same
+//! bits, scaled), with the covariance `α² P` and the noises `α²`-scaled: 6 more bits of `P`,
+//! 3 more of the parameters, with every parameter still below 32. A restart of learning (see
+//! the gating rule) goes back to `α = 1`, where the prior fits.
+//!
 //! # Observability
 //! `b` is observed when the sensor takes orientations that differ about at least two axes
 //! (rotation about one axis leaves the component of `b` along it unobservable); `E` needs
@@ -145,6 +154,10 @@ pub const PRELIMINARY_SIGMA: f64 = 0.03;
 /// A change of the applied calibration by more than this (relative to the field, in the hard
 /// iron or the soft iron) resets the heading filter's information.
 pub const RESET_CHANGE: f64 = 0.05;
+/// Once every parameter's standard deviation is below `1 / UNIT_GAIN` (and every parameter
+/// below `32 / UNIT_GAIN`), the estimator works in units `UNIT_GAIN` times smaller: parameters
+/// and readings × 8, covariance × 64 (see the module docs, *Units and scaling*).
+pub const UNIT_GAIN: f64 = 8.0;
 
 /// A calibration `x̂ = A x + B` (the form the ellipsoid fit returns), in the reading's units.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -254,6 +267,8 @@ pub struct MagCalibration<T: Real> {
     restored: bool,
     /// The calibration applied to the heading (normalised: `m̃_cal = A m̃ − c`).
     applied: Option<Applied<T>>,
+    /// The regression's unit gain `α` (1 or [`UNIT_GAIN`]): it estimates `α x` from `α m`.
+    unit: T,
 }
 
 /// The applied calibration in normalised units.
@@ -344,6 +359,26 @@ impl<T: Real> MagCalibration<T> {
             heading_determined: false,
             restored: false,
             applied: None,
+            unit: T::one(),
+        }
+    }
+
+    /// The parameters `x` (the regression's estimate over `α`).
+    fn parameters(&self) -> [T; PARAMETERS] {
+        let k = T::one() / self.unit;
+        self.filter.estimate().map(|v| v * k)
+    }
+
+    /// The regression's estimate and covariance in units `gain` times smaller (`x ← gain x`,
+    /// `P ← gain² P`); unchanged if a value would not be valid.
+    fn rescale(&mut self, gain: T) {
+        let x = self.filter.estimate().map(|v| v * gain);
+        let g2 = gain * gain;
+        let p = self.filter.covariance().map(|row| row.map(|v| v * g2));
+        let filter = RecursiveRegression::with_covariance(x, p);
+        if filter.is_valid() {
+            self.filter = filter;
+            self.unit *= gain;
         }
     }
 
@@ -412,7 +447,11 @@ impl<T: Real> MagCalibration<T> {
             return (BlockOutcome::Invalid, None);
         }
         // the field drifts in the 6D frame with time
-        let q = T::from_f64(FIELD_DRIFT * FIELD_DRIFT) * duration;
+        // the noises in the regression's units (each constant converted once it is scaled, so
+        // that fixed point does not round a small constant before scaling it)
+        let scaled = self.unit != T::one();
+        let in_units = |v: f64| T::from_f64(if scaled { v * UNIT_GAIN * UNIT_GAIN } else { v });
+        let q = in_units(FIELD_DRIFT * FIELD_DRIFT) * duration;
         let mut noise = [zero; PARAMETERS];
         noise[0] = q;
         noise[1] = q;
@@ -428,7 +467,7 @@ impl<T: Real> MagCalibration<T> {
         }
         let r = matrix(q_mid);
         let m = mat_t_vec(&r, &m6);
-        let x = *self.filter.estimate();
+        let x = self.parameters();
         let preliminary = self.preliminary();
         // the calibrated and the raw readings' residuals (which model explains the data?)
         let (res_cal, res_raw) = {
@@ -478,21 +517,36 @@ impl<T: Real> MagCalibration<T> {
                 }
             }
         }
-        let noise = T::from_f64(MEASUREMENT_SIGMA * MEASUREMENT_SIGMA);
+        let noise = in_units(MEASUREMENT_SIGMA * MEASUREMENT_SIGMA);
+        let y = m.map(|v| v * self.unit);
         match self
             .filter
-            .update(&rows, &m, noise, T::from_f64(CHI_SQUARE_GATE))
+            .update(&rows, &y, noise, T::from_f64(CHI_SQUARE_GATE))
         {
             Ok(_) => {}
             Err(Rejection::Outlier(_)) => return self.reject(),
             Err(Rejection::Invalid) => return (BlockOutcome::Invalid, None),
         }
-        let f = T::from_f64(FLOOR_SIGMA * FLOOR_SIGMA);
+        let f = in_units(FLOOR_SIGMA * FLOOR_SIGMA);
         let mut floor = [f; PARAMETERS];
         floor[0] = zero;
         floor[1] = zero;
         floor[2] = zero;
         self.filter.floor_variances(&floor);
+        if self.unit == T::one() {
+            // the finer units, once the covariance and the parameters fit them
+            let gain = T::from_f64(UNIT_GAIN);
+            let p = self.filter.covariance();
+            let small = (0..PARAMETERS).all(|i| p[i][i] * gain * gain <= T::one());
+            let fits = self
+                .filter
+                .estimate()
+                .iter()
+                .all(|v| v.abs() * gain <= T::from_f64(32.0));
+            if small && fits {
+                self.rescale(gain);
+            }
+        }
         self.rejected -= self.rejected * T::from_f64(1.0 / REOPEN_BLOCKS as f64);
         self.accepted = self.accepted.saturating_add(1);
         self.last = *q_mid;
@@ -515,8 +569,9 @@ impl<T: Real> MagCalibration<T> {
             // the hard iron or the place changed (or the estimate learnt a disturbance): learn
             // again with the prior's covariance around the current estimate; the applied
             // calibration stays until a new one is determined
-            let x = *self.filter.estimate();
+            let x = self.parameters();
             self.filter = RecursiveRegression::new(x, prior_variances());
+            self.unit = T::one();
             self.accepted = 0;
             self.heading_determined = false;
             self.rejected = T::zero();
@@ -579,6 +634,7 @@ impl<T: Real> MagCalibration<T> {
         let filter = RecursiveRegression::with_covariance(x, p);
         if filter.is_valid() {
             self.filter = filter;
+            self.unit = T::one();
             self.scale = scale;
             self.started = true;
             self.restored = false;
@@ -652,7 +708,7 @@ impl<T: Real> MagCalibration<T> {
         if !self.determined() || (self.applied.is_none() && !better) {
             return None;
         }
-        let x = *self.filter.estimate();
+        let x = self.parameters();
         let new = Applied {
             a: soft_iron_matrix(&x[6..]),
             c: [x[3], x[4], x[5]],
@@ -716,9 +772,10 @@ impl<T: Real> MagCalibration<T> {
 
     /// The current estimate in the reading's units (identity before the first block).
     pub fn estimate(&self) -> MagCalibrationEstimate<T> {
-        let x = self.filter.estimate();
+        let x = self.parameters();
         let p = self.filter.covariance();
         let s = self.scale;
+        let sigma_unit = self.scale / self.unit;
         let a = soft_iron_matrix(&x[6..]);
         let c = [x[3] * s, x[4] * s, x[5] * s];
         // b = A⁻¹ c (Cramer's rule; A = I + E is near the identity, det A ≈ 1)
@@ -751,7 +808,11 @@ impl<T: Real> MagCalibration<T> {
                 b: [-c[0], -c[1], -c[2]],
             },
             hard_iron: b,
-            hard_iron_sigma: [p[3][3].sqrt() * s, p[4][4].sqrt() * s, p[5][5].sqrt() * s],
+            hard_iron_sigma: [
+                p[3][3].sqrt() * sigma_unit,
+                p[4][4].sqrt() * sigma_unit,
+                p[5][5].sqrt() * sigma_unit,
+            ],
             determined: self.determined(),
             applied: self.applied.is_some(),
         }
@@ -760,13 +821,14 @@ impl<T: Real> MagCalibration<T> {
     /// The state to save.
     pub fn state(&self) -> MagCalibrationState<T> {
         let p = self.filter.covariance();
+        let k = T::one() / (self.unit * self.unit);
         let mut variances = [T::zero(); PARAMETERS];
         for (i, v) in variances.iter_mut().enumerate() {
-            *v = p[i][i];
+            *v = p[i][i] * k;
         }
         MagCalibrationState {
             scale: self.scale,
-            parameters: *self.filter.estimate(),
+            parameters: self.parameters(),
             variances,
         }
     }
