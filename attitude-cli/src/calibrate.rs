@@ -7,6 +7,10 @@
 //!   `x̂ = A x + B` (Dorveaux iterated least squares, K = 20 by default) and the norm mean/std
 //!   before and after. JSON: `{"a": [[..],[..],[..]], "b": [..], "norm_before": {"mean": m,
 //!   "std": s}, "norm_after": {"mean": m, "std": s}}`.
+//! * [`field_norm`]: the first three columns are a magnetometer stream without a gyroscope;
+//!   the online field-norm calibration run over it in order. Gives its final `x̂ = A x + B`, the
+//!   hard iron and its sigma, and the norm statistics before and after. JSON: as printed, with
+//!   `a` and `b` loadable into `attitude replay --mag-cal`.
 //! * [`misalignment`]: columns 1–3 are the primary (accelerometer) body readings, 4–6 the
 //!   secondary (magnetometer). The references are the inertial directions of both (any scale;
 //!   only their angle matters) or a dip angle, which means primary `[0, 0, 1]` (gravity
@@ -391,8 +395,127 @@ pub fn gyro_aided(file: &Path, as_json: bool) -> Result<String, String> {
     Ok(o)
 }
 
+/// `calibrate field-norm --json`: `a` and `b` load into `AhrsConfig::mag_calibration`
+/// (`attitude replay --mag-cal FILE`).
+#[derive(Serialize)]
+struct FieldNormJson {
+    a: [[f64; 3]; 3],
+    b: [f64; 3],
+    hard_iron: [f64; 3],
+    hard_iron_sigma: [f64; 3],
+    field_norm: Option<f64>,
+    readings: usize,
+    accepted: usize,
+    determined: bool,
+    applied: bool,
+    norm_before: NormJson,
+    norm_after: NormJson,
+}
+
+/// The magnetometer-only online calibration (`attitude::ahrs::mag_calibration::
+/// FieldNormCalibration`) over the readings in `file` (the first three columns, in their
+/// order, as a stream without a gyroscope), as text or JSON: its final `x̂ = A x + B`, the hard
+/// iron and its standard deviation, the field's norm, how many readings passed its gates,
+/// whether it is determined and applied, and the norm statistics of all readings before and
+/// after the final calibration (`A`'s trace is 3, so the calibrated norm keeps the reading's
+/// unit, unlike the ellipsoid fit's unit norm: compare the relative spreads).
+///
+/// # Errors
+/// A message naming the file (unreadable, malformed, or fewer than two readings).
+pub fn field_norm(file: &Path, as_json: bool) -> Result<String, String> {
+    use attitude::ahrs::mag_calibration::{BlockOutcome, FieldNormCalibration};
+    use attitude::calibration::ellipsoid::EllipsoidCalibration;
+    let name = file.display();
+    let rows = read_readings(file, 3)?;
+    let pts: Vec<Vector3<f64>> = rows
+        .iter()
+        .map(|r| Vector3::new(r[0], r[1], r[2]))
+        .collect();
+    let mut cal = FieldNormCalibration::<f64>::new();
+    let accepted = pts
+        .iter()
+        .filter(|p| cal.learn(&[p.x, p.y, p.z]) == BlockOutcome::Updated)
+        .count();
+    let e = cal.estimate();
+    let a = Matrix3::from_fn(|i, j| e.calibration.a[i][j]);
+    let b = e.calibration.b;
+    let fit = EllipsoidCalibration {
+        a,
+        b: Vector3::new(b[0], b[1], b[2]),
+    };
+    let before = norm_stats(&pts, None).map_err(|e| format!("{name}: {e}"))?;
+    let after = norm_stats(&pts, Some(&fit)).map_err(|e| format!("{name}: {e}"))?;
+    let mut o = String::new();
+    if as_json {
+        let norm = |s: &attitude::calibration::ellipsoid::NormStats<f64>| NormJson {
+            mean: s.mean,
+            std: s.std,
+        };
+        let value = FieldNormJson {
+            a: matrix_rows(&a),
+            b,
+            hard_iron: e.hard_iron,
+            hard_iron_sigma: e.hard_iron_sigma,
+            field_norm: cal.field_norm(),
+            readings: pts.len(),
+            accepted,
+            determined: e.determined,
+            applied: e.applied,
+            norm_before: norm(&before),
+            norm_after: norm(&after),
+        };
+        out!(o, "{}", json(&value)?);
+    } else {
+        out!(
+            o,
+            "field-norm (magnetometer-only, online) calibration of {} ({} readings, {accepted} \
+             accepted): x^ = A x + B",
+            name,
+            pts.len()
+        );
+        print_matrix(&mut o, "A", &a);
+        out!(
+            o,
+            "{:>8} [{:>15.9}, {:>15.9}, {:>15.9}]",
+            "B",
+            b[0],
+            b[1],
+            b[2]
+        );
+        let (h, sd) = (e.hard_iron, e.hard_iron_sigma);
+        out!(
+            o,
+            "hard iron b = [{:.6}, {:.6}, {:.6}] +- [{:.6}, {:.6}, {:.6}] (1 sigma); {}",
+            h[0],
+            h[1],
+            h[2],
+            sd[0],
+            sd[1],
+            sd[2],
+            match (e.determined, e.applied) {
+                (true, true) => "determined, applied",
+                (true, false) => "determined, not applied (the raw readings are as good)",
+                _ => "NOT determined (too little rotation)",
+            }
+        );
+        if let Some(f) = cal.field_norm() {
+            out!(o, "field norm {f:.6}");
+        }
+        for (label, s) in [("before:", &before), ("after: ", &after)] {
+            out!(
+                o,
+                "norm {label} mean {:.6} std {:.6} (relative {:.4})",
+                s.mean,
+                s.std,
+                s.std / s.mean
+            );
+        }
+    }
+    Ok(o)
+}
+
 /// A known calibration `x̂ = A x + B` from the `a` (3 × 3, row-major) and `b` of a calibrate
-/// JSON (ellipsoid or gyro-aided).
+/// JSON (ellipsoid, gyro-aided or field-norm).
 ///
 /// # Errors
 /// A message for malformed JSON, missing keys or non-finite values.

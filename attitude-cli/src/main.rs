@@ -162,6 +162,16 @@ enum CalibrationMethod {
         #[arg(long)]
         json: bool,
     },
+    /// Magnetometer-only online calibration of a stream without a gyroscope (the first three
+    /// columns, in order): the recursive field-norm (ellipsoid) fit with its gates, x^ = A x +
+    /// B, the hard iron and its uncertainty. The JSON loads into `attitude replay --mag-cal`.
+    FieldNorm {
+        /// The readings.
+        file: PathBuf,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+    },
     /// Misalignment of the secondary sensor (columns 4-6) against the primary (columns 1-3).
     Misalignment(MisalignmentArgs),
     /// Gyro-aided magnetometer calibration (hard and soft iron) of a recording with a
@@ -373,6 +383,7 @@ fn run_calibrate(a: CalibrateArgs) -> ExitCode {
             calibrate::misalignment(&m.file, references, m.iterations, m.solver, m.json)
         }
         CalibrationMethod::GyroAided { file, json } => calibrate::gyro_aided(&file, json),
+        CalibrationMethod::FieldNorm { file, json } => calibrate::field_norm(&file, json),
     })
 }
 

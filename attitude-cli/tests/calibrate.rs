@@ -163,3 +163,47 @@ fn degenerate_file() {
     let e = ellipsoid(f, None, false).unwrap_err();
     assert!(e.contains("calibration failed"), "{e}");
 }
+
+/// `field-norm` on the course tumble's magnetometer (columns 4-6 of file H, 1000 readings in
+/// their order, no gyroscope): determined and applied, the relative norm spread of all readings
+/// with its final calibration within 1.5x that of the offline ellipsoid fit on all of them, and
+/// the JSON's `a`, `b` load as a known calibration.
+#[test]
+fn field_norm_json() {
+    let text = std::fs::read_to_string(data("H_tumble_raw_counts.csv")).unwrap();
+    let mag: String = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').skip(3).collect::<Vec<_>>().join(",") + "\n")
+        .collect();
+    let f = tmp("h-mag", &mag);
+    let out = attitude_cli::calibrate::field_norm(Path::new(&f), true).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["determined"], true, "{out}");
+    assert_eq!(v["applied"], true, "{out}");
+    assert_eq!(v["readings"], 1000);
+    let rel = |k: &str| v[k]["std"].as_f64().unwrap() / v[k]["mean"].as_f64().unwrap();
+    let rows = read_readings(Path::new(&f), 3).unwrap();
+    let pts: Vec<Vector3<f64>> = rows
+        .iter()
+        .map(|r| Vector3::new(r[0], r[1], r[2]))
+        .collect();
+    let offline = norm_stats(&pts, Some(&calibrate_ellipsoid(&pts, 20).unwrap())).unwrap();
+    let offline = offline.std / offline.mean;
+    println!(
+        "course H magnetometer: raw {:.4}, field-norm {:.4}, ellipsoid {offline:.4} (relative spreads), {} readings accepted",
+        rel("norm_before"),
+        rel("norm_after"),
+        v["accepted"]
+    );
+    assert!(rel("norm_after") < 1.5 * offline && rel("norm_before") > 5.0 * offline);
+    let known = attitude_cli::calibrate::parse_calibration_json(&out).unwrap();
+    for i in 0..3 {
+        assert_eq!(known.b[i], v["b"][i].as_f64().unwrap());
+        for j in 0..3 {
+            assert_eq!(known.a[i][j], v["a"][i][j].as_f64().unwrap());
+        }
+    }
+    let text = attitude_cli::calibrate::field_norm(Path::new(&f), false).unwrap();
+    assert!(text.contains("determined, applied") && text.contains("norm after"));
+}
