@@ -817,5 +817,5 @@ fn bno055_field_norm_reaches_the_offline_spread() {
     bno055_field_norm::<f64>(1.0);
     // fixed point: readings in units of 10 uT (|m| up to 9.7)
     let (i8_rel, _) = bno055_field_norm::<I8F24>(10.0).unwrap();
-    assert!((i8_rel - f32_rel).abs() < 0.002, "{i8_rel} vs {f32_rel}");
+    assert!((i8_rel - f32_rel).abs() < 5e-4, "{i8_rel} vs {f32_rel}");
 }

@@ -93,18 +93,31 @@ fn run<T: Real>(inp: &Input) {
         let m = reading(inp, r).map(T::from_f64);
         let before = cal;
         if cal.learn(&m) == BlockOutcome::Invalid {
-            assert_eq!(cal, before, "{}: state changed on an invalid reading", T::NAME);
+            assert_eq!(
+                cal,
+                before,
+                "{}: state changed on an invalid reading",
+                T::NAME
+            );
         }
         check(&cal);
         if T::all_valid(&m) {
             let out = cal.calibrate(&m);
-            assert!(T::all_valid(&out), "{}: invalid calibrated reading", T::NAME);
+            assert!(
+                T::all_valid(&out),
+                "{}: invalid calibrated reading",
+                T::NAME
+            );
         }
         if inp.restore && k == n / 2 {
             let saved = cal.state();
             let mut next = FieldNormCalibration::<T>::new();
             let ok = next.set_state(&saved).is_ok();
-            assert!(!(saved.scale > T::zero()) || ok, "{}: saved state refused", T::NAME);
+            assert!(
+                !(saved.scale > T::zero()) || ok,
+                "{}: saved state refused",
+                T::NAME
+            );
             if ok {
                 check(&next);
                 cal = next;

@@ -46,7 +46,10 @@
 //! change of coordinates is an exact affine map of the parameters (`β' = (β − Q u) / s`,
 //! `κ' = (κ + 2 βᵀ u − uᵀ Q u) / s²`, `g' = g`, with `s = N'/N`, `u = (p' − p)/N`), applied to
 //! the estimate and its covariance (`P' = T P Tᵀ`): nothing learnt is lost. The readings must
-//! be in a unit the type holds with room (I8F24: `|m|` up to about 30).
+//! be in a unit the type holds with room (I8F24: `|m|` up to about 30). As in the gyro-aided
+//! model, once every standard deviation is below `1/`[`UNIT_GAIN`] the regression works on
+//! `α x` from `α |d|²` (`α = 8`, covariance and noise `α²`-scaled), so fixed point keeps the
+//! small covariance of a learnt calibration (about 1e-6) with 6 more bits.
 //!
 //! # Observability
 //! The centre is observed when the readings cover the ellipsoid in at least two directions
@@ -87,7 +90,7 @@
 use super::{
     mat_vec, soft_iron_matrix, soft_iron_rows, sub, BlockOutcome, Calibration,
     MagCalibrationEstimate, BETTER, DETERMINED_SIGMA, DISTURBANCE, FLOOR_SIGMA, MEASUREMENT_SIGMA,
-    MIN_BLOCKS, MIN_TURN, PRELIMINARY_SIGMA, REOPEN_BLOCKS, RESIDUAL_BLOCKS,
+    MIN_BLOCKS, MIN_TURN, PRELIMINARY_SIGMA, REOPEN_BLOCKS, RESIDUAL_BLOCKS, UNIT_GAIN,
 };
 use crate::ahrs::quat::V;
 use crate::ahrs::regression::{RecursiveRegression, Rejection};
@@ -154,6 +157,8 @@ pub struct FieldNormCalibration<T: Real> {
     residual_cal: T,
     /// The calibration applied by [`FieldNormCalibration::calibrate`].
     applied: Option<Calibration<T>>,
+    /// The regression's unit gain `α` (1 or [`UNIT_GAIN`]): it estimates `α x` from `α |d|²`.
+    unit: T,
 }
 
 /// The ellipsoid's geometry in working units.
@@ -268,12 +273,19 @@ impl<T: Real> FieldNormCalibration<T> {
             residual_raw: z,
             residual_cal: z,
             applied: None,
+            unit: T::one(),
         }
+    }
+
+    /// The parameters `x` (the regression's estimate over `α`).
+    fn parameters(&self) -> [T; NORM_PARAMETERS] {
+        let k = T::one() / self.unit;
+        self.filter.estimate().map(|v| v * k)
     }
 
     /// The ellipsoid's geometry from the current estimate (`None` if not an ellipsoid).
     fn geometry(&self) -> Option<Geometry<T>> {
-        let x = self.filter.estimate();
+        let x = self.parameters();
         let q = soft_iron_matrix(&x[4..]);
         let q_inv = inverse3(&q)?;
         let centre = mat_vec(&q_inv, &[x[0], x[1], x[2]]);
@@ -325,7 +337,9 @@ impl<T: Real> FieldNormCalibration<T> {
                 out[b][a] = acc;
             }
         }
-        out
+        // (the regression's covariance is α² times that of x)
+        let k = T::one() / (self.unit * self.unit);
+        out.map(|row| row.map(|v| v * k))
     }
 
     /// Is the centre's standard deviation below `sigma` times the radius?
@@ -398,6 +412,10 @@ impl<T: Real> FieldNormCalibration<T> {
             t[4 + k][4 + k] = T::one();
         }
         offset[3] = -(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * inv_s2;
+        // (the regression works on α x: the same map, its offset α times)
+        for v in offset.iter_mut() {
+            *v *= self.unit;
+        }
         let x = self.filter.estimate();
         let p = self.filter.covariance();
         let mut x2 = [zero; P];
@@ -553,12 +571,12 @@ impl<T: Real> FieldNormCalibration<T> {
         for k in 0..5 {
             row[4 + k] = -phi[k];
         }
-        let y = [d[0] * d[0] + d[1] * d[1] + d[2] * d[2]];
+        let y = [(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) * self.unit];
         let r_d = match self.geometry() {
             Some(g) if self.accepted as usize >= 2 * NORM_PARAMETERS => g.radius.min(T::one()),
             _ => T::one(),
         };
-        let sigma = T::from_f64(2.0 * MEASUREMENT_SIGMA) * r_d * r_d;
+        let sigma = T::from_f64(2.0 * MEASUREMENT_SIGMA) * r_d * r_d * self.unit;
         let noise = (sigma * sigma).max(T::EPSILON);
         match self
             .filter
@@ -574,8 +592,34 @@ impl<T: Real> FieldNormCalibration<T> {
                 return BlockOutcome::Invalid;
             }
         }
-        let f = T::from_f64(FLOOR_SIGMA * FLOOR_SIGMA);
+        let f = if self.unit == T::one() {
+            T::from_f64(FLOOR_SIGMA * FLOOR_SIGMA)
+        } else {
+            T::from_f64(FLOOR_SIGMA * FLOOR_SIGMA * UNIT_GAIN * UNIT_GAIN)
+        };
         self.filter.floor_variances(&[f; NORM_PARAMETERS]);
+        if self.unit == T::one() {
+            // the finer units (as in the gyro-aided model), once the covariance and the
+            // parameters fit them
+            let gain = T::from_f64(UNIT_GAIN);
+            let p = self.filter.covariance();
+            let small = (0..NORM_PARAMETERS).all(|i| p[i][i] * gain * gain <= T::one());
+            let fits = self
+                .filter
+                .estimate()
+                .iter()
+                .all(|v| v.abs() * gain <= T::from_f64(32.0));
+            if small && fits {
+                let x = self.filter.estimate().map(|v| v * gain);
+                let g2 = gain * gain;
+                let p = self.filter.covariance().map(|row| row.map(|v| v * g2));
+                let filter = RecursiveRegression::with_covariance(x, p);
+                if filter.is_valid() {
+                    self.filter = filter;
+                    self.unit = gain;
+                }
+            }
+        }
         self.rejected -= self.rejected * T::from_f64(1.0 / REOPEN_BLOCKS as f64);
         self.accepted = self.accepted.saturating_add(1);
         self.last = *reading;
@@ -600,8 +644,9 @@ impl<T: Real> FieldNormCalibration<T> {
             // the hard iron or the place changed (or the estimate learnt a disturbance): learn
             // again with the prior's covariance around the current estimate; the applied
             // calibration stays until a new one is determined
-            let x = *self.filter.estimate();
+            let x = self.parameters();
             self.filter = RecursiveRegression::new(x, prior_variances());
+            self.unit = T::one();
             self.accepted = 0;
             self.rejected = T::zero();
         }
@@ -679,11 +724,12 @@ impl<T: Real> FieldNormCalibration<T> {
     /// The state to save.
     pub fn state(&self) -> FieldNormState<T> {
         let p = self.filter.covariance();
+        let k = T::one() / (self.unit * self.unit);
         FieldNormState {
             origin: self.origin,
             scale: self.scale,
-            parameters: *self.filter.estimate(),
-            variances: core::array::from_fn(|i| p[i][i]),
+            parameters: self.parameters(),
+            variances: core::array::from_fn(|i| p[i][i] * k),
             accepted: self.accepted,
         }
     }
