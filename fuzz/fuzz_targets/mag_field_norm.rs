@@ -113,11 +113,8 @@ fn run<T: Real>(inp: &Input) {
             let saved = cal.state();
             let mut next = FieldNormCalibration::<T>::new();
             let ok = next.set_state(&saved).is_ok();
-            assert!(
-                !(saved.scale > T::zero()) || ok,
-                "{}: saved state refused",
-                T::NAME
-            );
+            let started = saved.scale > T::zero();
+            assert!(ok || !started, "{}: saved state refused", T::NAME);
             if ok {
                 check(&next);
                 cal = next;
