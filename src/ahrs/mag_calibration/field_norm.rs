@@ -46,10 +46,11 @@
 //! change of coordinates is an exact affine map of the parameters (`β' = (β − Q u) / s`,
 //! `κ' = (κ + 2 βᵀ u − uᵀ Q u) / s²`, `g' = g`, with `s = N'/N`, `u = (p' − p)/N`), applied to
 //! the estimate and its covariance (`P' = T P Tᵀ`): nothing learnt is lost. The readings must
-//! be in a unit the type holds with room (I8F24: `|m|` up to about 30). As in the gyro-aided
-//! model, once every standard deviation is below `1/`[`UNIT_GAIN`] the regression works on
-//! `α x` from `α |d|²` (`α = 8`, covariance and noise `α²`-scaled), so fixed point keeps the
-//! small covariance of a learnt calibration (about 1e-6) with 6 more bits.
+//! be in a unit the type holds (I8F24: `|m|` below about 100, e.g. µT; the synthetic tests
+//! pass with readings up to 108). As in the gyro-aided model, once every standard deviation is
+//! below `1/`[`UNIT_GAIN`] the regression works on `α x` from `α |d|²` (`α = 8`, covariance
+//! and noise `α²`-scaled), so fixed point keeps the small covariance of a learnt calibration
+//! (about 1e-6) with 6 more bits.
 //!
 //! # Observability
 //! The centre is observed when the readings cover the ellipsoid in at least two directions
