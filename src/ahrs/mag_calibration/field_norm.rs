@@ -475,15 +475,20 @@ impl<T: Real> FieldNormCalibration<T> {
     }
 
     /// Learns from one reading (reading units; a block mean works as well). Returns what it
-    /// did; [`BlockOutcome::Invalid`] (state unchanged) for an invalid reading or result.
+    /// did; [`BlockOutcome::Invalid`] (state unchanged) for an invalid reading, one whose norm
+    /// is beyond the type's range, or an invalid result.
     pub fn learn(&mut self, reading: &[T; 3]) -> BlockOutcome {
         let zero = T::zero();
         if !T::all_valid(reading) {
             return BlockOutcome::Invalid;
         }
+        // (a reading whose norm is beyond the type's range is out of range, like an invalid one)
         let n = T::hypot3(reading[0], reading[1], reading[2]);
+        if !n.is_valid() {
+            return BlockOutcome::Invalid;
+        }
         if !(self.scale > zero) {
-            if !(n > zero) || !n.is_valid() || !(T::one() / n).is_valid() {
+            if !(n > zero) || !(T::one() / n).is_valid() {
                 return BlockOutcome::Invalid;
             }
             self.start(reading, n);
@@ -698,8 +703,9 @@ impl<T: Real> FieldNormCalibration<T> {
         self.calibration(&g).map(|(_, _, f)| f)
     }
 
-    /// The current estimate in the reading's units (the identity while no ellipsoid is
-    /// estimated). `hard_iron_sigma` is the centre's standard deviation per axis; `applied`
+    /// The current estimate in the reading's units (the identity, with a zero hard iron and
+    /// sigma, while no ellipsoid is estimated or while a value of it is beyond the type's
+    /// range). `hard_iron_sigma` is the centre's standard deviation per axis; `applied`
     /// says whether [`FieldNormCalibration::calibrate`] applies a calibration.
     pub fn estimate(&self) -> MagCalibrationEstimate<T> {
         let geo = self.geometry();
@@ -707,7 +713,9 @@ impl<T: Real> FieldNormCalibration<T> {
             let (c, b, _) = self.calibration(g)?;
             let cov = self.centre_covariance(g);
             let sigma = [0, 1, 2].map(|i| cov[i][i].max(T::zero()).sqrt() * self.scale);
-            Some((c, b, sigma))
+            // (an uncertainty beyond the type's range, early on in a narrow fixed-point format,
+            // gives the fallback below)
+            T::all_valid(&sigma).then_some((c, b, sigma))
         });
         let (calibration, hard_iron, hard_iron_sigma) = match found {
             Some(f) => f,
