@@ -703,6 +703,10 @@ fn norm_invalid_input<T: Real>(unit: f64, bad: T) {
     let before = cal;
     assert_eq!(cal.learn(&[bad, T::one(), T::one()]), BlockOutcome::Invalid);
     assert_eq!(cal, before);
+    // valid components whose norm is beyond the type's range: out of range too
+    let big = T::from_f64(T::MAX_F64 * 0.9);
+    assert_eq!(cal.learn(&[big, big, big]), BlockOutcome::Invalid);
+    assert_eq!(cal, before);
     let mut fresh = FieldNormCalibration::<T>::new();
     assert_eq!(fresh.learn(&[T::zero(); 3]), BlockOutcome::Invalid);
     assert_eq!(fresh, FieldNormCalibration::<T>::new());
