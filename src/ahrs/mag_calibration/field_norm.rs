@@ -465,13 +465,18 @@ impl<T: Real> FieldNormCalibration<T> {
         true
     }
 
-    /// Starts (or restarts) at `reading`, whose norm `n` is valid and positive.
-    fn start(&mut self, reading: &V<T>, n: T) {
+    /// Starts (or restarts) at `reading`, whose norm `n` is valid and positive, and learns from
+    /// it; the state is unchanged if that gives an invalid result.
+    fn restart(&mut self, reading: &V<T>, n: T) -> BlockOutcome {
         let mut fresh = Self::new();
         fresh.scale = n;
         fresh.raw_norm = n;
         fresh.last = *reading;
-        *self = fresh;
+        let outcome = fresh.update(reading, n, None);
+        if outcome != BlockOutcome::Invalid {
+            *self = fresh;
+        }
+        outcome
     }
 
     /// Learns from one reading (reading units; a block mean works as well). Returns what it
@@ -491,8 +496,7 @@ impl<T: Real> FieldNormCalibration<T> {
             if !(n > zero) || !(T::one() / n).is_valid() {
                 return BlockOutcome::Invalid;
             }
-            self.start(reading, n);
-            return self.update(reading, n, None);
+            return self.restart(reading, n);
         }
         let geo = self.geometry();
         // gate 1: excitation (a turn of at least MIN_TURN since the last accepted reading)
@@ -543,8 +547,7 @@ impl<T: Real> FieldNormCalibration<T> {
         let dn = T::hypot3(d[0], d[1], d[2]);
         if dn > T::from_f64(RESCALE_LIMIT) {
             if !preliminary && dn > T::from_f64(RESTART_LIMIT) {
-                self.start(reading, n);
-                return self.update(reading, n, None);
+                return self.restart(reading, n);
             }
             if !self.change_coordinates(&[zero; 3], dn) {
                 return BlockOutcome::Invalid;
