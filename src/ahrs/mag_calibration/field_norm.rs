@@ -140,6 +140,26 @@ pub struct FieldNormState<T> {
 }
 
 /// Online magnetometer calibration from the field's norm (see the [module docs](self)).
+///
+/// ```
+/// use attitude::ahrs::mag_calibration::FieldNormCalibration;
+/// // a 45 µT field read through a hard iron of (20, −10, 15) µT and a 10 % x gain, while the
+/// // sensor tumbles (directions spread over the sphere)
+/// let mut cal = FieldNormCalibration::<f32>::new();
+/// for k in 0..2000 {
+///     let (t, z) = (k as f32 * 2.39996, 1.0 - 2.0 * ((k * 7919 % 2000) as f32 + 0.5) / 2000.0);
+///     let r = (1.0 - z * z).sqrt();
+///     let m = [45.0 * 1.1 * r * t.cos() + 20.0, 45.0 * r * t.sin() - 10.0, 45.0 * z + 15.0];
+///     cal.learn(&m);
+/// }
+/// assert!(cal.determined() && cal.is_applied());
+/// let b = cal.estimate().hard_iron;
+/// assert!((b[0] - 20.0).abs() < 0.1 && (b[1] + 10.0).abs() < 0.1 && (b[2] - 15.0).abs() < 0.1);
+/// // calibrated readings have a constant norm
+/// let n = |v: [f32; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+/// let (a, c) = (cal.calibrate(&[69.5, -10.0, 15.0]), cal.calibrate(&[20.0, -10.0, 60.0]));
+/// assert!((n(a) - n(c)).abs() < 0.01 * n(a));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FieldNormCalibration<T: Real> {
     filter: RecursiveRegression<T, NORM_PARAMETERS>,
