@@ -1,6 +1,8 @@
 //! The online magnetometer calibration (`attitude::ahrs::mag_calibration`) on synthetic
 //! rotations: convergence from random hard and soft iron, no movement at rest, under a passing
-//! magnet and under small rotations, and invalid input.
+//! magnet and under small rotations, and invalid input; the same for the magnetometer-only
+//! `FieldNormCalibration`, and that one on the real BNO055 tumble (only where
+//! `../shared/data/bno055` exists: its data carry no license and are not copied here).
 
 // matrices indexed together: a range loop is the clearest form
 #![allow(clippy::needless_range_loop)]
