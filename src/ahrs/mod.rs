@@ -375,10 +375,19 @@ impl<T: Real> Ahrs<T> {
         let c = &self.c;
         let s = &mut self.s;
         let (gyr, a_s, a_i) = s.take_block_means(c, x, inv, w, head);
-        // the block's rotation, and the learnt gyroscope correction of it
-        let theta = scale3(&sub3(&gyr, &s.bias), dt);
-        let q6 = self.gyro.correct_orientation(&q6, &theta);
-        let q6_gyro = q6;
+        // the block's rotation, and the learnt gyroscope correction of it (skipped, with its
+        // rotation, while nothing is applied and nothing is learnt)
+        let gyro_on = c.gyr_online || self.gyro.is_applied();
+        let theta = if gyro_on {
+            scale3(&sub3(&gyr, &s.bias), dt)
+        } else {
+            [T::zero(); 3]
+        };
+        let q6 = if gyro_on {
+            self.gyro.correct_orientation(&q6, &theta)
+        } else {
+            q6
+        };
         let r6 = rot_matrix(&q6);
         // the online calibration, once applied, corrects the block's mean field (at the
         // block's mid orientation in the 6D frame)
@@ -390,6 +399,7 @@ impl<T: Real> Ahrs<T> {
             f => f,
         };
         let rest = s.detect_rest(c, &gyr, &a_s, x.still, dt);
+        let q6_before = q6;
         let qc = s.correct_inclination(c, &a_i, &r6, rest, dt);
         // the new 6D orientation qc ⊗ q_acc ⊗ q_gyr = qc ⊗ q6, and the field in it
         let q6 = qc.map_or(q6, |qc| qmul(&qc, &q6));
@@ -421,8 +431,15 @@ impl<T: Real> Ahrs<T> {
         // once the inclination's start-up running mean is over (blocks in motion only)
         if c.gyr_online && s.t_acc_init >= c.tau_acc {
             let usable = has_force(&a_i);
-            self.gyro
-                .learn(&theta, &q6_gyro, &backup.q_acc, &s.q_acc, &a_i, dt, usable);
+            self.gyro.learn(
+                &theta,
+                &q6_before,
+                &backup.q_acc,
+                &s.q_acc,
+                &a_i,
+                dt,
+                usable,
+            );
         }
         // the online calibration learns from the raw mean in the corrected 6D frame, once the
         // inclination's start-up running mean is over; a calibration that changed a lot resets
