@@ -131,7 +131,8 @@ pub struct BatchCounts {
 }
 
 impl BatchCounts {
-    fn add(&mut self, r: &Result<Status, Error>) {
+    /// Counts one sample's outcome.
+    pub(crate) fn add(&mut self, r: &Result<Status, Error>) {
         match r {
             Ok(s) => {
                 self.accepted += 1;

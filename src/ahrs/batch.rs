@@ -1,10 +1,39 @@
-//! The [`Estimator`] interface of [`Ahrs`], and its batch path: `update_batch` runs the
-//! strapdown step of every sample inlined into one loop (the trait's default, monomorphised
-//! here), so a recording costs what the per-sample path costs without a call per sample, and
-//! its outputs are the per-sample path's bit for bit.
+//! The [`Estimator`] interface of [`Ahrs`], and its batch path.
+//!
+//! `update_batch` takes the samples run by run: a run is the samples of the current
+//! correction block (up to [`RUN`] of them) and ends with the sample that completes the block.
+//! Its samples are copied into columns (one array per quantity, a value per sample), and each
+//! step of the per-sample path runs over the whole run before the next: the gyroscope steps
+//! `exp(h)`, the orientation chain `q ← (q ⊗ exp(h)) f(q)` (the only part where a sample waits
+//! for the previous one), the readings rotated by each sample's `q` and the rest test's
+//! deviations, then the block sums, sample after sample. The steps whose samples are
+//! independent are written as groups of [`LANES`] samples with the same operations on each,
+//! which the compiler turns into SIMD instructions where the target has them. The
+//! configuration's branches (known calibrations and mounting, a magnetometer or not), the
+//! status and the counts are taken once per run.
+//!
+//! Every value is computed by the kernels of the per-sample path ([`Ahrs::update`]) in the same
+//! order, so the outputs are the per-sample path's bit for bit (`tests/ahrs_batch.rs`, in every
+//! scalar type). What the runs do not cover goes through the per-sample path itself: the first
+//! sample, a sample that fails a check (a step `Δt ≤ 0` or beyond `max_dt`, invalid readings,
+//! a gyroscope step that cannot be integrated, a magnetometer present unlike in the run's first
+//! sample), and the block-end sample's correction is [`Ahrs::correct`] as always.
+//!
+//! Floats check the block sums once per run instead of after each sample: an invalid value
+//! propagates into every later sum, so valid last sums mean that every sample's were valid.
+//! The per-sample check is the validity of the sum of a sample's six block sums (`sum_valid`),
+//! and the run adds those up over its samples, so an invalid one makes the total invalid. A
+//! total that is invalid (also, for readings near the type's largest value, one that
+//! overflows from valid terms) sends the run through the per-sample path again, from the
+//! state before it.
 
-use super::{Ahrs, Status};
-use crate::estimator::Estimator;
+use super::quat::{add3, dot3, qrot, scale3, sub3, Q, V};
+use super::strapdown::{
+    exp_exact, exp_series, inputs_valid, rot_scale, rotate_step, series_applies, sum_valid,
+    sums_to_check, BlockEnd,
+};
+use super::{positive_w, Ahrs, Coeffs, State, Status};
+use crate::estimator::{BatchCounts, Estimator, Sample};
 use crate::so3::Quaternion;
 use crate::{Error, Real};
 
@@ -31,5 +60,363 @@ impl<T: Real> Estimator<T> for Ahrs<T> {
     #[inline(always)]
     fn acc_input_scale(&self) -> f64 {
         self.c.acc_input_scale
+    }
+
+    /// See [`Estimator::update_batch`]. `Ahrs` runs the samples correction block by
+    /// correction block, each step of the per-sample path over a whole block before the next
+    /// (the same operations in the same order: the same bits); a block's run of up to 32
+    /// samples lives on the stack, about 4 KB for 32-bit scalar types, 8 KB for 64-bit ones.
+    fn update_batch(
+        &mut self,
+        samples: &[Sample<T>],
+        quaternions: &mut [Quaternion<T>],
+    ) -> Result<BatchCounts, Error> {
+        if samples.len() != quaternions.len() {
+            return Err(Error::LengthMismatch);
+        }
+        let mut counts = BatchCounts::default();
+        let mut run = Run::new();
+        let mut i = 0;
+        while i < samples.len() {
+            let (rest, out) = (&samples[i..], &mut quaternions[i..]);
+            // the run's configuration branches, taken once per run
+            i += match (self.c.adjust_inputs, rest[0].mag.is_some()) {
+                (false, true) => self.run_block::<false, true>(&mut run, rest, out, &mut counts),
+                (false, false) => self.run_block::<false, false>(&mut run, rest, out, &mut counts),
+                (true, true) => self.run_block::<true, true>(&mut run, rest, out, &mut counts),
+                (true, false) => self.run_block::<true, false>(&mut run, rest, out, &mut counts),
+            };
+        }
+        Ok(counts)
+    }
+}
+
+/// Samples per run of the batch path (a block longer than this is run in several).
+const RUN: usize = 32;
+/// Samples computed side by side in the phases whose samples are independent.
+const LANES: usize = 4;
+
+/// The four lanes of a group, unrolled: each lane is one sample, and the same operations on
+/// consecutive samples are what a SIMD unit runs side by side.
+macro_rules! lanes {
+    ($l:ident, $body:block) => {{
+        {
+            let $l = 0;
+            $body
+        }
+        {
+            let $l = 1;
+            $body
+        }
+        {
+            let $l = 2;
+            $body
+        }
+        {
+            let $l = 3;
+            $body
+        }
+    }};
+}
+
+/// A column of a run: one value per sample.
+type Col<T> = [T; RUN];
+
+/// The samples of a run, column by column, and what its phases compute from them.
+struct Run<T> {
+    /// Samples in the run (the last one may end the block).
+    n: usize,
+    /// The last sample ends the block.
+    ends_block: bool,
+    /// Its samples have a magnetometer reading (all of them, or none).
+    with_mag: bool,
+    gyr: [Col<T>; 3],
+    acc: [Col<T>; 3],
+    mag: [Col<T>; 3],
+    dt: Col<T>,
+    /// The block's duration with the sample.
+    t: Col<T>,
+    h: [Col<T>; 3],
+    h2: Col<T>,
+    /// `exp(h)` by the series.
+    dq: [Col<T>; 4],
+    q: [Col<T>; 4],
+    /// The readings rotated by the sample's `q`, times `Δt`.
+    a_i: [Col<T>; 3],
+    m_i: [Col<T>; 3],
+    /// The squared deviations of the rest test.
+    dev_g: Col<T>,
+    dev_a: Col<T>,
+}
+
+/// Sample `j` of the columns `c`.
+#[inline(always)]
+fn get<T: Real, const N: usize>(c: &[Col<T>; N], j: usize) -> [T; N] {
+    core::array::from_fn(|i| c[i][j])
+}
+/// `v` into sample `j` of the columns `c`.
+#[inline(always)]
+fn put<T: Real, const N: usize>(c: &mut [Col<T>; N], j: usize, v: &[T; N]) {
+    for i in 0..N {
+        c[i][j] = v[i];
+    }
+}
+
+impl<T: Real> Run<T> {
+    /// An empty run (its columns are overwritten by each [`Run::gather`]).
+    fn new() -> Self {
+        let z = [T::zero(); RUN];
+        Run {
+            n: 0,
+            ends_block: false,
+            with_mag: false,
+            gyr: [z; 3],
+            acc: [z; 3],
+            mag: [z; 3],
+            dt: z,
+            t: z,
+            h: [z; 3],
+            h2: z,
+            dq: [z; 4],
+            q: [z; 4],
+            a_i: [z; 3],
+            m_i: [z; 3],
+            dev_g: z,
+            dev_a: z,
+        }
+    }
+
+    /// Groups of lanes that hold the run's samples (the lanes past them hold values of earlier
+    /// runs: computed with the run's, never used).
+    #[inline(always)]
+    fn groups(&self) -> usize {
+        self.n.div_ceil(LANES).min(RUN / LANES)
+    }
+
+    /// The samples up to the block's end, the first one that needs the per-sample path (not
+    /// included), the first whose magnetometer presence differs from the first one's, or
+    /// [`RUN`] samples. `t_blk`: the block's duration before the run.
+    #[inline(always)]
+    fn gather<const ADJUST: bool, const MAG: bool>(
+        &mut self,
+        c: &Coeffs<T>,
+        samples: &[Sample<T>],
+        t_blk: T,
+    ) {
+        let r = self;
+        let (mut n, mut ends_block) = (0, false);
+        let mut t_prev = t_blk;
+        for (j, sample) in samples.iter().take(RUN).enumerate() {
+            let (gyr, acc, mag) = if ADJUST {
+                c.adjusted(sample.gyr, sample.acc, sample.mag)
+            } else {
+                (sample.gyr, sample.acc, sample.mag)
+            };
+            let dt = sample.dt;
+            if mag.is_some() != MAG
+                || !(dt <= c.max_dt && dt > T::zero())
+                || !inputs_valid(&gyr, &acc, mag.as_ref(), dt)
+            {
+                break;
+            }
+            put(&mut r.gyr, j, &gyr);
+            put(&mut r.acc, j, &acc);
+            if let Some(m) = mag {
+                put(&mut r.mag, j, &m);
+            }
+            let t = t_prev + dt;
+            (r.dt[j], r.t[j], n) = (dt, t, j + 1);
+            if !(t + dt * T::HALF < c.interval) {
+                ends_block = true;
+                break;
+            }
+            t_prev = t;
+        }
+        (r.n, r.ends_block, r.with_mag) = (n, ends_block, MAG);
+    }
+
+    /// The half rotation vectors `h` and their `exp(h)` by the series (independent samples).
+    #[inline(always)]
+    fn steps(&mut self, bias: &V<T>) {
+        for k in 0..self.groups() {
+            lanes!(l, {
+                let j = LANES * k + l;
+                let g = [self.gyr[0][j], self.gyr[1][j], self.gyr[2][j]];
+                let h = scale3(&sub3(&g, bias), self.dt[j] * T::HALF);
+                put(&mut self.h, j, &h);
+                self.h2[j] = dot3(&h, &h);
+            });
+        }
+        for k in 0..self.groups() {
+            lanes!(l, {
+                let j = LANES * k + l;
+                let dq = exp_series(&get(&self.h, j), self.h2[j]);
+                put(&mut self.dq, j, &dq);
+            });
+        }
+    }
+
+    /// The orientations after each sample (the chain that runs sample after sample), written
+    /// into `out` too; the run ends before a sample whose step cannot be integrated.
+    #[inline(always)]
+    fn orientations(&mut self, q0: &Q<T>, out: &mut [Quaternion<T>]) {
+        let mut q = *q0;
+        for (j, o) in out.iter_mut().enumerate().take(self.n.min(RUN)) {
+            let dq = if series_applies(self.h2[j]) {
+                get(&self.dq, j)
+            } else {
+                match exp_exact(&get(&self.h, j)) {
+                    Some(dq) => dq,
+                    None => {
+                        (self.n, self.ends_block) = (j, false);
+                        return;
+                    }
+                }
+            };
+            q = rotate_step(&q, &dq);
+            put(&mut self.q, j, &q);
+            *o = positive_w(q);
+        }
+    }
+
+    /// The rotated readings and the rest test's deviations (independent samples).
+    #[inline(always)]
+    fn rotations<const MAG: bool>(&mut self, s: &State<T>) {
+        for k in 0..self.groups() {
+            lanes!(l, {
+                let j = LANES * k + l;
+                let kd = self.dt[j] * rot_scale::<T>();
+                let a = qrot(&get(&self.q, j), &scale3(&get(&self.acc, j), kd));
+                put(&mut self.a_i, j, &a);
+            });
+        }
+        if MAG {
+            for k in 0..self.groups() {
+                lanes!(l, {
+                    let j = LANES * k + l;
+                    let kd = self.dt[j] * rot_scale::<T>();
+                    let m = qrot(&get(&self.q, j), &scale3(&get(&self.mag, j), kd));
+                    put(&mut self.m_i, j, &m);
+                });
+            }
+        }
+        for k in 0..self.groups() {
+            lanes!(l, {
+                let j = LANES * k + l;
+                let dg = sub3(&get(&self.gyr, j), &s.gyr_lp);
+                let da = sub3(&get(&self.acc, j), &s.acc_lp_s);
+                (self.dev_g[j], self.dev_a[j]) = (dot3(&dg, &dg), dot3(&da, &da));
+            });
+        }
+    }
+}
+
+impl<T: Real> Ahrs<T> {
+    /// One sample through the per-sample path, counted and its quaternion written.
+    #[inline(never)]
+    fn run_one(&mut self, sample: &Sample<T>, out: &mut Quaternion<T>, counts: &mut BatchCounts) {
+        counts.add(&self.update_sample(sample));
+        *out = self.quaternion();
+    }
+
+    /// A run of `samples` (see [`Run::gather`]), then the block's correction if it ends the
+    /// block, or else the next sample through the per-sample path; their quaternions written
+    /// into `out`. Returns how many samples it ran (at least one; `samples` is not empty).
+    #[inline(always)]
+    fn run_block<const ADJUST: bool, const MAG: bool>(
+        &mut self,
+        r: &mut Run<T>,
+        samples: &[Sample<T>],
+        out: &mut [Quaternion<T>],
+        counts: &mut BatchCounts,
+    ) -> usize {
+        if !self.s.started {
+            self.run_one(&samples[0], &mut out[0], counts);
+            return 1;
+        }
+        r.gather::<ADJUST, MAG>(&self.c, samples, self.s.blk_t);
+        r.steps(&self.s.bias);
+        r.orientations(&self.s.q, out);
+        r.rotations::<MAG>(&self.s);
+        let n_in = r.n - usize::from(r.ends_block);
+        let Some(n) = self.take_run::<MAG>(r, n_in) else {
+            // an invalid value entered the block sums: the per-sample path sorts it out
+            let n = samples.len().min(n_in + 1);
+            for (sample, o) in samples.iter().zip(out.iter_mut()).take(n) {
+                self.run_one(sample, o, counts);
+            }
+            return n;
+        };
+        if n > 0 {
+            let status = &self.s.status;
+            counts.accepted += n;
+            counts.rest += if status.rest { n } else { 0 };
+            counts.mag_disturbed += if status.mag_disturbed { n } else { 0 };
+        }
+        if n == samples.len() {
+            return n;
+        }
+        match self.block_end(r, n, n_in) {
+            Some(e) => {
+                counts.add(&self.correct(&e));
+                out[n] = self.quaternion();
+            }
+            None => self.run_one(&samples[n], &mut out[n], counts),
+        }
+        n + 1
+    }
+
+    /// The run's sample `j`, if it ends the block and passes its check (`n_in`: the samples
+    /// inside the block).
+    #[inline(always)]
+    fn block_end(&self, r: &Run<T>, j: usize, n_in: usize) -> Option<BlockEnd<T>> {
+        if !(j == n_in && r.ends_block && j < RUN) {
+            return None;
+        }
+        let c = &self.c;
+        let still = self.s.blk_still && r.dev_g[j] < c.rest_th_gyr2 && r.dev_a[j] < c.rest_th_acc2;
+        let mag = r.with_mag.then(|| get(&r.mag, j));
+        let (gyr, acc, q) = (get(&r.gyr, j), get(&r.acc, j), get(&r.q, j));
+        BlockEnd::new(&gyr, &acc, mag.as_ref(), r.dt[j], r.t[j], q, still)
+    }
+
+    /// The block sums of the run's first `n_in` samples (those inside the block), sample after
+    /// sample, into the state. Returns how many were taken (fixed point stops before a sample
+    /// whose sums are invalid), or `None`, state untouched, when an invalid value entered the
+    /// float sums.
+    #[inline(always)]
+    fn take_run<const MAG: bool>(&mut self, r: &Run<T>, n_in: usize) -> Option<usize> {
+        let (c, s) = (&self.c, &self.s);
+        let mut still = s.blk_still;
+        let (mut sum_h, mut sum_a, mut sum_m, mut t_mag) = (s.blk_h, s.blk_an, s.blk_mn, s.blk_tm);
+        let mut check = T::zero();
+        let mut n = 0;
+        for j in 0..n_in.min(RUN) {
+            let a = add3(&sum_a, &get(&r.a_i, j));
+            let (m, tm) = if MAG {
+                (add3(&sum_m, &get(&r.m_i, j)), t_mag + r.dt[j])
+            } else {
+                (sum_m, t_mag)
+            };
+            let sums = sums_to_check(&a, &m);
+            if T::INVALID_PROPAGATES {
+                check += sums.iter().fold(T::zero(), |x, y| x + *y);
+            } else if !sum_valid(&sums) {
+                break;
+            }
+            still = still && r.dev_g[j] < c.rest_th_gyr2 && r.dev_a[j] < c.rest_th_acc2;
+            (sum_h, sum_a, sum_m, t_mag) = (add3(&sum_h, &get(&r.h, j)), a, m, tm);
+            n = j + 1;
+        }
+        if !check.is_valid() {
+            return None;
+        }
+        if n > 0 {
+            let s = &mut self.s;
+            (s.q, s.blk_t, s.blk_still) = (get(&r.q, n - 1), r.t[n - 1], still);
+            (s.blk_h, s.blk_an, s.blk_mn, s.blk_tm) = (sum_h, sum_a, sum_m, t_mag);
+            s.set_in_block_status();
+        }
+        Some(n)
     }
 }

@@ -4,6 +4,7 @@
 //! [`Error::InvalidConfig`]).
 
 use super::mag_calibration::Calibration;
+use super::quat::{mat_vec, V};
 #[cfg(doc)]
 use super::Ahrs;
 use crate::{Error, Real};
@@ -253,6 +254,31 @@ fn mounting<T: Real>(m: &[[f64; 3]; 3]) -> Result<[[T; 3]; 3], Error> {
 }
 
 impl<T: Real> Coeffs<T> {
+    /// The readings after the known calibrations (in the sensor frame), then the mounting (into
+    /// the body frame). Applied only when `adjust_inputs`; an invalid result counts as an
+    /// invalid reading.
+    #[inline(always)]
+    pub(super) fn adjusted(
+        &self,
+        gyr: V<T>,
+        acc: V<T>,
+        mag: Option<V<T>>,
+    ) -> (V<T>, V<T>, Option<V<T>>) {
+        let acc = self.acc_cal.as_ref().map_or(acc, |k| k.apply(&acc));
+        let mag = match &self.mag_cal {
+            Some(k) => mag.map(|m| k.apply(&m)),
+            None => mag,
+        };
+        match &self.mounting {
+            Some(m) => (
+                mat_vec(m, &gyr),
+                mat_vec(m, &acc),
+                mag.map(|v| mat_vec(m, &v)),
+            ),
+            None => (gyr, acc, mag),
+        }
+    }
+
     /// The coefficients of `cfg` in `T` (see [`Ahrs::new`] for the errors).
     pub(super) fn new(cfg: &AhrsConfig) -> Result<Self, Error> {
         // fixed point carries the accelerometer in g (see `acc_input_scale`)

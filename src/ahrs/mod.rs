@@ -123,8 +123,7 @@ use config::Coeffs;
 use mag_calibration::{MagCalibration, MagCalibrationEstimate, MagCalibrationState};
 use magnetic::MagRef;
 use quat::{
-    conj_head, head_cos_sin, head_mul, mat_vec, qmul, qrot, renorm_newton, scale3, sub3, valid, Q,
-    V,
+    conj_head, head_cos_sin, head_mul, qmul, qrot, renorm_newton, scale3, sub3, valid, Q, V,
 };
 use strapdown::BlockEnd;
 
@@ -322,22 +321,7 @@ impl<T: Real> Ahrs<T> {
         if !self.c.adjust_inputs {
             return self.step::<true>(&gyr, &acc, mag.as_ref(), dt);
         }
-        // the known calibrations in the sensor frame, then the mounting into the body frame (an
-        // invalid result counts as an invalid reading, see above)
-        let c = &self.c;
-        let acc = c.acc_cal.as_ref().map_or(acc, |k| k.apply(&acc));
-        let mag = match &c.mag_cal {
-            Some(k) => mag.map(|m| k.apply(&m)),
-            None => mag,
-        };
-        let (gyr, acc, mag) = match &c.mounting {
-            Some(m) => (
-                mat_vec(m, &gyr),
-                mat_vec(m, &acc),
-                mag.map(|v| mat_vec(m, &v)),
-            ),
-            None => (gyr, acc, mag),
-        };
+        let (gyr, acc, mag) = self.c.adjusted(gyr, acc, mag);
         self.step::<true>(&gyr, &acc, mag.as_ref(), dt)
     }
 

@@ -32,6 +32,34 @@ pub(super) struct BlockEnd<T> {
     pub(super) still: bool,
 }
 
+impl<T: Real> BlockEnd<T> {
+    /// The sample that ends a block (`q` after it, `t` the block's duration with it): its
+    /// readings rotated by `q`; `None` when they are invalid (the sample then fails its check).
+    #[inline(always)]
+    pub(super) fn new(
+        gyr: &V<T>,
+        acc: &V<T>,
+        mag: Option<&V<T>>,
+        dt: T,
+        t: T,
+        q: Q<T>,
+        still: bool,
+    ) -> Option<Self> {
+        let a_n = qrot(&q, &scale3(acc, rot_scale()));
+        let m_n = mag.map(|m| qrot(&q, &scale3(m, rot_scale())));
+        let mi = m_n.unwrap_or([T::one(); 3]);
+        sum_valid(&sums_to_check(&a_n, &mi)).then_some(BlockEnd {
+            gyr: *gyr,
+            a_n,
+            mag_n: m_n,
+            dt,
+            t,
+            q,
+            still,
+        })
+    }
+}
+
 /// Fixed point rotates the readings scaled by 1/8 (exact): a rotation's intermediate values
 /// reach about 4|v|, and a valid fixed-point reading can have |v| = √3 × the largest value, so
 /// unscaled they could saturate silently (the block sums and means keep the scale). Floats
@@ -51,11 +79,26 @@ pub(super) fn rot_unscale<T: Real>() -> T {
 /// (reported as [`Error::Saturated`]: such values have no use in a block mean). Fixed point
 /// tests each value, since a saturated sum says nothing about the terms.
 #[inline(always)]
-fn sum_valid<T: Real, const N: usize>(v: &[T; N]) -> bool {
+pub(super) fn sum_valid<T: Real, const N: usize>(v: &[T; N]) -> bool {
     if T::INVALID_PROPAGATES {
         v.iter().fold(T::zero(), |a, x| a + *x).is_valid()
     } else {
         T::all_valid(v)
+    }
+}
+
+/// The input check of fixed point, whose saturated inputs are valid numbers to its arithmetic:
+/// are all inputs valid? Always `true` for floats, whose invalid inputs make the values
+/// computed from them invalid, which the step checks instead.
+#[inline(always)]
+pub(super) fn inputs_valid<T: Real>(gyr: &V<T>, acc: &V<T>, mag: Option<&V<T>>, dt: T) -> bool {
+    if T::INVALID_PROPAGATES {
+        return true;
+    }
+    let (g, a) = (gyr, acc);
+    match mag {
+        Some(m) => T::all_valid(&[dt, g[0], g[1], g[2], a[0], a[1], a[2], m[0], m[1], m[2]]),
+        None => T::all_valid(&[dt, g[0], g[1], g[2], a[0], a[1], a[2]]),
     }
 }
 
@@ -145,17 +188,8 @@ impl<T: Real> Ahrs<T> {
         // Floats: an invalid input makes the values computed from it invalid, and those are
         // checked below (so the inputs need no test of their own). Fixed point: saturated
         // inputs are valid numbers to the arithmetic, so they are tested here.
-        if !T::INVALID_PROPAGATES {
-            let (g, a) = (gyr, acc);
-            let ok = match mag {
-                Some(m) => {
-                    T::all_valid(&[dt, g[0], g[1], g[2], a[0], a[1], a[2], m[0], m[1], m[2]])
-                }
-                None => T::all_valid(&[dt, g[0], g[1], g[2], a[0], a[1], a[2]]),
-            };
-            if !ok {
-                return self.reject::<FALLBACK>(gyr, acc, mag, dt);
-            }
+        if !inputs_valid(gyr, acc, mag, dt) {
+            return self.reject::<FALLBACK>(gyr, acc, mag, dt);
         }
         // No zero test: a zero reading is a reading without a direction (see `update`); the
         // readings are not normalised here, so nothing divides by their norm.
@@ -178,22 +212,10 @@ impl<T: Real> Ahrs<T> {
                 None => self.reject::<FALLBACK>(gyr, acc, mag, dt),
             };
         }
-        let a_n = qrot(&q, &scale3(acc, rot_scale()));
-        let m_n = mag.map(|m| qrot(&q, &scale3(m, rot_scale())));
-        let mi = m_n.unwrap_or([T::one(); 3]);
-        let ok = sum_valid(&[a_n[0], a_n[1], a_n[2], mi[0], mi[1], mi[2]]);
-        if !ok {
-            return self.reject::<FALLBACK>(gyr, acc, mag, dt);
+        match BlockEnd::new(gyr, acc, mag, dt, t, q, still) {
+            Some(end) => self.correct(&end),
+            None => self.reject::<FALLBACK>(gyr, acc, mag, dt),
         }
-        self.correct(&BlockEnd {
-            gyr: *gyr,
-            a_n,
-            mag_n: m_n,
-            dt,
-            t,
-            q,
-            still,
-        })
     }
 
     /// A sample that failed a check: retried without its invalid readings (`FALLBACK`), or
@@ -229,20 +251,44 @@ impl<T: Real> Ahrs<T> {
 /// product instead of after it, so the per-sample dependency chain `q → q` is one product and
 /// one scaling long. This sample's rounding (a few ε) is removed by the next.
 #[inline(always)]
-fn integrate<T: Real>(q: &Q<T>, h: &V<T>) -> Option<Q<T>> {
+pub(super) fn integrate<T: Real>(q: &Q<T>, h: &V<T>) -> Option<Q<T>> {
     let h2 = dot3(h, h);
-    let dq = if h2 <= T::from_f64(1e-2) {
-        let (f, w) = sinc_cos_series::<T, 3>(h2);
-        [w, h[0] * f, h[1] * f, h[2] * f]
+    let dq = if series_applies(h2) {
+        exp_series(h, h2)
     } else {
-        let a = T::hypot3(h[0], h[1], h[2]);
-        if !a.is_valid() {
-            return None;
-        }
-        let (sa, ca) = a.sin_cos();
-        [ca, h[0] / a * sa, h[1] / a * sa, h[2] / a * sa]
+        exp_exact(h)?
     };
-    Some(scale4(&qmul(q, &dq), newton_factor(q)))
+    Some(rotate_step(q, &dq))
+}
+
+/// Does `exp(h)` take the series (`|h|² = h2` below its limit; `false` for an invalid `h2`)?
+#[inline(always)]
+pub(super) fn series_applies<T: Real>(h2: T) -> bool {
+    h2 <= T::from_f64(1e-2)
+}
+
+/// `exp(h)` by the series (see [`integrate`]), `h2 = |h|²`.
+#[inline(always)]
+pub(super) fn exp_series<T: Real>(h: &V<T>, h2: T) -> Q<T> {
+    let (f, w) = sinc_cos_series::<T, 3>(h2);
+    [w, h[0] * f, h[1] * f, h[2] * f]
+}
+
+/// `exp(h)` by its trigonometry (see [`integrate`]); `None` when `|h|` is invalid.
+#[inline(always)]
+pub(super) fn exp_exact<T: Real>(h: &V<T>) -> Option<Q<T>> {
+    let a = T::hypot3(h[0], h[1], h[2]);
+    if !a.is_valid() {
+        return None;
+    }
+    let (sa, ca) = a.sin_cos();
+    Some([ca, h[0] / a * sa, h[1] / a * sa, h[2] / a * sa])
+}
+
+/// `q ⊗ dq` scaled by the Newton factor of `q` (see [`integrate`]).
+#[inline(always)]
+pub(super) fn rotate_step<T: Real>(q: &Q<T>, dq: &Q<T>) -> Q<T> {
+    scale4(&qmul(q, dq), newton_factor(q))
 }
 
 impl<T: Real> State<T> {
@@ -250,12 +296,15 @@ impl<T: Real> State<T> {
     /// deviations from the rest low-passes are below the thresholds (the first sample passes).
     #[inline(always)]
     fn sample_is_still(&self, c: &Coeffs<T>, gyr: &V<T>, acc: &V<T>) -> bool {
-        self.blk_still
-            && (!self.started || {
-                let dg = sub3(gyr, &self.gyr_lp);
-                let da = sub3(acc, &self.acc_lp_s);
-                dot3(&dg, &dg) < c.rest_th_gyr2 && dot3(&da, &da) < c.rest_th_acc2
-            })
+        self.blk_still && (!self.started || self.near_rest_lowpass(c, gyr, acc))
+    }
+
+    /// Are the sample's deviations from the rest low-passes below the thresholds?
+    #[inline(always)]
+    pub(super) fn near_rest_lowpass(&self, c: &Coeffs<T>, gyr: &V<T>, acc: &V<T>) -> bool {
+        let dg = sub3(gyr, &self.gyr_lp);
+        let da = sub3(acc, &self.acc_lp_s);
+        dot3(&dg, &dg) < c.rest_th_gyr2 && dot3(&da, &da) < c.rest_th_acc2
     }
 
     /// A sample inside a block: the new `q` and the block sums `Σ h`, `Σ (q a q*) Δt`,
@@ -288,7 +337,7 @@ impl<T: Real> State<T> {
             ),
             None => (self.blk_mn, self.blk_tm),
         };
-        if !sum_valid(&[si[0], si[1], si[2], sm[0], sm[1], sm[2]]) {
+        if !sum_valid(&sums_to_check(&si, &sm)) {
             return None;
         }
         let s = self;
@@ -299,11 +348,24 @@ impl<T: Real> State<T> {
         s.blk_mn = sm;
         s.blk_tm = tm;
         s.blk_still = still;
-        s.status.corrected = false;
-        s.status.acc_rejected = false;
-        s.status.mag_rejected = false;
+        s.set_in_block_status();
         Some(s.status)
     }
+
+    /// The status of a sample inside a block: the last correction's flags, nothing rejected.
+    #[inline(always)]
+    pub(super) fn set_in_block_status(&mut self) {
+        self.status.corrected = false;
+        self.status.acc_rejected = false;
+        self.status.mag_rejected = false;
+    }
+}
+
+/// The six block sums whose validity decides whether a sample inside a block is accepted (in
+/// the order [`sum_valid`] adds them).
+#[inline(always)]
+pub(super) fn sums_to_check<T: Real>(an: &V<T>, mn: &V<T>) -> [T; 6] {
+    [an[0], an[1], an[2], mn[0], mn[1], mn[2]]
 }
 
 impl<T: Real> State<T> {
