@@ -126,8 +126,7 @@ use inclination::rot_matrix;
 use mag_calibration::{MagCalibration, MagCalibrationEstimate, MagCalibrationState};
 use magnetic::MagRef;
 use quat::{
-    conj_head, dot3, head_cos_sin, head_mul, qmul, qrot, renorm_newton, scale3, sub3, valid, Q,
-    V,
+    conj_head, dot3, head_cos_sin, head_mul, qmul, qrot, renorm_newton, scale3, sub3, valid, Q, V,
 };
 use strapdown::BlockEnd;
 
