@@ -21,8 +21,8 @@ use super::{running_mean_gain, Coeffs, State};
 use crate::Real;
 
 impl<T: Real> State<T> {
-    /// The low-pass step with the block's quasi-inertial specific force `a_i` and the
-    /// horizontal rows `r6` of the 6D orientation ([`rot_matrix`]), then the inclination correction `qc` (applied to `q_acc`; the bias
+    /// The low-pass step with the block's quasi-inertial specific force `a_i` and 6D
+    /// orientation `q6`, then the inclination correction `qc` (applied to `q_acc`; the bias
     /// step in motion follows it unless at `rest`). Returns `qc`, `None` for a zero vector.
     // parallel arrays are indexed together: a range loop is the clearest form
     #[allow(clippy::needless_range_loop)]
@@ -31,7 +31,7 @@ impl<T: Real> State<T> {
         &mut self,
         c: &Coeffs<T>,
         a_i: &V<T>,
-        r6: &[T; 6],
+        q6: &Q<T>,
         rest: bool,
         dt: T,
     ) -> Option<Q<T>> {
@@ -41,6 +41,7 @@ impl<T: Real> State<T> {
         // ---- accelerometer low-pass in the quasi-inertial frame ----
         // second-order Butterworth y'' = ω²(u − y) − √2 ω y', ω = √2/τ, integrated
         // semi-implicitly (ω T ≪ 1); the first τ seconds take the running mean instead
+        let r6 = rot_matrix(q6);
         let init = s.t_acc_init < c.tau_acc;
         if init {
             let k = running_mean_gain(&mut s.t_acc_init, dt, c.tau_acc);
@@ -137,7 +138,7 @@ fn large_tilt_correction<T: Real>(a_e: V<T>) -> Option<Q<T>> {
 /// Rows 0 and 1 (the horizontal E axes in S coordinates) of the rotation matrix of
 /// `v_e = q v_s q*`, row-major.
 #[inline(always)]
-pub(super) fn rot_matrix<T: Real>(q: &Q<T>) -> [T; 6] {
+fn rot_matrix<T: Real>(q: &Q<T>) -> [T; 6] {
     let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
     let two = T::TWO;
     let one = T::one();

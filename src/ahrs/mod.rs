@@ -122,7 +122,6 @@ use crate::{Error, Real};
 pub use config::AhrsConfig;
 use config::Coeffs;
 use gyro_calibration::{GyroCalibration, GyroCalibrationEstimate, GyroCalibrationState};
-use inclination::rot_matrix;
 use mag_calibration::{MagCalibration, MagCalibrationEstimate, MagCalibrationState};
 use magnetic::MagRef;
 use quat::{
@@ -371,7 +370,6 @@ impl<T: Real> Ahrs<T> {
         } else {
             q6
         };
-        let r6 = rot_matrix(&q6);
         // the online calibration, once applied, corrects the block's mean field (at the
         // block's mid orientation in the 6D frame)
         let field = match raw_field {
@@ -383,7 +381,7 @@ impl<T: Real> Ahrs<T> {
         };
         let rest = s.detect_rest(c, &gyr, &a_s, x.still, dt);
         let q6_before = q6;
-        let qc = s.correct_inclination(c, &a_i, &r6, rest, dt);
+        let qc = s.correct_inclination(c, &a_i, &q6, rest, dt);
         // the new 6D orientation qc ⊗ q_acc ⊗ q_gyr = qc ⊗ q6, and the field in it
         let q6 = qc.map_or(q6, |qc| qmul(&qc, &q6));
         let (mut mag_disturbed, mut mag_used) = (false, false);
