@@ -111,7 +111,7 @@ pub const PRIOR_OFFSET: f64 = 0.1;
 pub const BIAS_PROCESS_NOISE: f64 = 0.0002;
 /// The drift (rad) a segment may reach with the current uncertainty of the correction: the
 /// segment's rotation limit is this divided by that uncertainty, so the drift stays a small
-/// angle (its second-order term below 0.01 g).
+/// angle (its second-order term, `α²/2`, below 5 %).
 pub const SEGMENT_DRIFT: f64 = 0.3;
 /// Random-walk standard deviation per window (fraction), so that a slow change (temperature)
 /// can be followed.
@@ -135,7 +135,7 @@ pub const CHI_SQUARE_GATE: f64 = 13.8;
 const PERCENT: f64 = 100.0;
 const EQUATION_SCALE: f64 = 10.0;
 /// The estimator's parameters: the calibration's, the segment's gravity offset (2) and
-/// velocity change (2), and the bias error (3).
+/// velocity change (2), the bias error (3) and the lever arm (3).
 const STATES: usize = PARAMETERS + 10;
 const OFFSET: usize = PARAMETERS;
 const VELOCITY: usize = PARAMETERS + 2;
@@ -154,9 +154,9 @@ const INTEGRAL_SCALE: f64 = 0.125;
 pub const SEGMENT_TIME: f64 = 8.0;
 /// Prior standard deviation of a segment's velocity change (g s: 1 m/s).
 pub const PRIOR_VELOCITY: f64 = 0.1;
-/// The unit of the segment's bias errors (rad/s).
+/// The unit of the bias error (rad/s).
 const BIAS_UNIT: f64 = 0.01;
-/// Prior standard deviation of a segment's bias error (rad/s; about 0.5 °/s).
+/// Prior standard deviation of the bias error (rad/s; about 0.5 °/s).
 pub const PRIOR_BIAS: f64 = 0.0087;
 
 /// The learnt calibration as a device saves it (and restores it with
@@ -179,7 +179,7 @@ pub struct GyroCalibrationEstimate<T> {
     pub estimate: [[T; 3]; 3],
     /// Standard deviation of each entry of `E` (fraction).
     pub sigma: [[T; 3]; 3],
-    /// Which entries are applied (standard deviation below [`DETERMINED_SIGMA`]).
+    /// Which entries are applied (determined: see the [module docs](self)).
     pub applied: [[bool; 3]; 3],
 }
 
