@@ -515,7 +515,7 @@ impl<T: Real> GyroCalibration<T> {
         };
         let g = &self.segment;
         let ended =
-            !w.usable || g_exceeds(&g.phi, g.limit) || !(g.elapsed < T::from_f64(SEGMENT_TIME));
+            !w.usable || reaches_limit(&g.phi, g.limit) || !(g.elapsed < T::from_f64(SEGMENT_TIME));
         if ended || !g.active {
             self.start_segment(q_acc, q_learning);
         }
@@ -738,6 +738,6 @@ fn is_determined<T: Real>(x: T, variance: T) -> bool {
 }
 
 /// Has an entry of the segment's regressor reached `limit` (in magnitude)?
-fn g_exceeds<T: Real>(phi: &[T; 18], limit: T) -> bool {
+fn reaches_limit<T: Real>(phi: &[T; 18], limit: T) -> bool {
     phi.iter().any(|x| !(x.abs() < limit))
 }
