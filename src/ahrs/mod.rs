@@ -77,6 +77,10 @@
 //!   the time it has run (the running mean over time, whatever the step lengths), so the first
 //!   sample already gives the inclination; the heading filter starts with `t = 0`, so its first
 //!   gain is 1 and it is a running mean until `t` meets its steady state.
+//! * **Gyroscope calibration** (optional, [`AhrsConfig::gyro_online_calibration`]): a scale
+//!   or misalignment error makes the integrated frame turn in proportion to the rotation, so
+//!   gravity drifts in it; [`gyro_calibration`] regresses that drift on the rotation and
+//!   corrects each block's rotation by the determined entries.
 //! * **Multi-rate**: every sample integrates the gyroscope and adds to the block sums; the
 //!   loops above run once per [`AhrsConfig::correction_interval`] on the block means (the
 //!   specific force and the magnetometer averaged in the quasi-inertial frame, where gravity
@@ -409,7 +413,7 @@ impl<T: Real> Ahrs<T> {
             return Err(Error::Saturated);
         }
         // the gyroscope calibration learns from the specific force in the quasi-inertial frame,
-        // once the inclination's start-up running mean is over (blocks in motion only)
+        // once the inclination's start-up running mean is over (its own gates then decide)
         if c.gyr_online && s.t_acc_init >= c.tau_acc {
             let usable = has_force(&a_i);
             self.gyro.learn(
