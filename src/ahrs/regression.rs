@@ -33,8 +33,8 @@
 //! large innovation against a small `s`) is an outlier, not an invalid input: it exceeds every
 //! gate the type can hold.
 //!
-//! Users: the magnetometer calibration ([`super::mag_calibration`]); the gyroscope scale-factor
-//! calibration (issue 17) is meant to reuse it with its own regressor.
+//! Users: the magnetometer calibrations ([`super::mag_calibration`]) and the gyroscope
+//! calibration ([`super::gyro_calibration`]), each with its own regressor.
 
 // matrices and vectors indexed together: a range loop is the clearest form
 #![allow(clippy::needless_range_loop)]
@@ -101,7 +101,8 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
 
     /// Forgets parameter `i` and starts it afresh at `value` with variance `variance`,
     /// uncorrelated with the others (the marginal of the others is unchanged: their
-    /// covariance keeps what they learnt, with or without the old parameter).
+    /// covariance keeps what they learnt, with or without the old parameter). An index beyond
+    /// `N` changes nothing.
     pub fn restart_parameter(&mut self, i: usize, value: T, variance: T) {
         if i >= N {
             return;
