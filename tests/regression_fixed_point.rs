@@ -56,3 +56,30 @@ fn distance_beyond_the_range_is_an_outlier() {
         other => panic!("{other:?}"),
     }
 }
+
+/// `restart_parameter` forgets one parameter: its row and column of the covariance are zero
+/// but for the new variance, the estimate is the new value, and the others' marginal (their
+/// block of the covariance, their estimates) is untouched; an index beyond `N` changes nothing.
+#[test]
+fn restart_parameter_forgets_one_parameter() {
+    let mut r = RecursiveRegression::<f64, 3>::new([1.0, 2.0, 3.0], [1.0; 3]);
+    // correlate them: one equation on all three
+    r.update(&[[1.0, 1.0, 1.0]], &[5.0], 0.1, 100.0).unwrap();
+    let before = r;
+    r.restart_parameter(1, 0.5, 4.0);
+    let (p, q) = (r.covariance(), before.covariance());
+    for (j, row) in p.iter().enumerate() {
+        let expected = if j == 1 { 4.0 } else { 0.0 };
+        assert_eq!((p[1][j], row[1]), (expected, expected));
+    }
+    for (i, j) in [(0, 0), (0, 2), (2, 0), (2, 2)] {
+        assert_eq!(p[i][j], q[i][j]);
+    }
+    assert_eq!(
+        r.estimate(),
+        &[before.estimate()[0], 0.5, before.estimate()[2]]
+    );
+    let kept = r;
+    r.restart_parameter(3, 9.0, 9.0);
+    assert_eq!(r, kept);
+}
