@@ -304,37 +304,49 @@ fn study_json_is_valid_and_names_every_row() {
     }
 }
 
+/// The shipped trial 02: its header and its rows as numbers.
+fn trial02_rows() -> (String, Vec<Vec<f64>>) {
+    use std::io::BufRead;
+    let f = std::fs::File::open(data("broad/02_undisturbed_slow_rotation_B.csv.gz")).unwrap();
+    let mut lines = std::io::BufReader::new(flate2::read::GzDecoder::new(f))
+        .lines()
+        .map(Result::unwrap);
+    let header = lines.next().unwrap();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+/// Writes `header` and `rows` (each number in its shortest round-trip form) to `path`.
+fn write_rows(path: &Path, header: &str, rows: &[Vec<f64>]) {
+    use std::io::Write;
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    writeln!(out, "{header}").unwrap();
+    for v in rows {
+        let text: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+        writeln!(out, "{}", text.join(",")).unwrap();
+    }
+}
+
 /// Issue 13's distortion `m' = S m + b` (`b = [0.20, −0.10, 0.15]·|B|`, `|B|` the mean norm of
 /// the first 2000 readings) applied to the shipped trial 02, written to `path`; returns `b`.
 fn distorted_trial(path: &Path) -> [f64; 3] {
-    use std::io::{BufRead, Write};
-    let f = std::fs::File::open(data("broad/02_undisturbed_slow_rotation_B.csv.gz")).unwrap();
-    let lines: Vec<String> = std::io::BufReader::new(flate2::read::GzDecoder::new(f))
-        .lines()
-        .map(Result::unwrap)
-        .collect();
-    let field = |l: &str| -> Vec<f64> { l.split(',').map(|x| x.parse().unwrap()).collect() };
-    let norms: Vec<f64> = lines[1..2001]
+    let (header, mut rows) = trial02_rows();
+    let norms: Vec<f64> = rows[..2000]
         .iter()
-        .map(|l| {
-            let v = field(l);
-            (v[7] * v[7] + v[8] * v[8] + v[9] * v[9]).sqrt()
-        })
+        .map(|v| (v[7] * v[7] + v[8] * v[8] + v[9] * v[9]).sqrt())
         .collect();
     let norm = norms.iter().sum::<f64>() / norms.len() as f64;
     let b = [0.20 * norm, -0.10 * norm, 0.15 * norm];
     let s = [[1.10, 0.05, 0.0], [0.05, 0.92, 0.03], [0.0, 0.03, 1.00]];
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
-    writeln!(out, "{}", lines[0]).unwrap();
-    for l in &lines[1..] {
-        let mut v = field(l);
+    for v in &mut rows {
         let m = [v[7], v[8], v[9]];
         for i in 0..3 {
             v[7 + i] = s[i][0] * m[0] + s[i][1] * m[1] + s[i][2] * m[2] + b[i];
         }
-        let text: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
-        writeln!(out, "{}", text.join(",")).unwrap();
     }
+    write_rows(path, &header, &rows);
     b
 }
 
@@ -431,22 +443,13 @@ fn online_calibration_on_a_distorted_trial() {
 
 /// Issue 17's gyroscope distortion `g' = (I + diag(s)) g` applied to the shipped trial 02.
 fn gyro_distorted_trial(path: &Path, s: [f64; 3]) {
-    use std::io::{BufRead, Write};
-    let f = std::fs::File::open(data("broad/02_undisturbed_slow_rotation_B.csv.gz")).unwrap();
-    let lines: Vec<String> = std::io::BufReader::new(flate2::read::GzDecoder::new(f))
-        .lines()
-        .map(Result::unwrap)
-        .collect();
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
-    writeln!(out, "{}", lines[0]).unwrap();
-    for l in &lines[1..] {
-        let mut v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+    let (header, mut rows) = trial02_rows();
+    for v in &mut rows {
         for i in 0..3 {
             v[1 + i] *= 1.0 + s[i];
         }
-        let text: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
-        writeln!(out, "{}", text.join(",")).unwrap();
     }
+    write_rows(path, &header, &rows);
 }
 
 /// The gyroscope calibrations through `replay --gyro-cal` on trial 02 with issue 17's
