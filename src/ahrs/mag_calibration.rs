@@ -536,14 +536,7 @@ impl<T: Real> MagCalibration<T> {
         if self.unit == T::one() {
             // the finer units, once the covariance and the parameters fit them
             let gain = T::from_f64(UNIT_GAIN);
-            let p = self.filter.covariance();
-            let small = (0..PARAMETERS).all(|i| p[i][i] * gain * gain <= T::one());
-            let fits = self
-                .filter
-                .estimate()
-                .iter()
-                .all(|v| v.abs() * gain <= T::from_f64(32.0));
-            if small && fits {
+            if fits_finer_units(&self.filter, gain) {
                 self.rescale(gain);
             }
         }
@@ -860,4 +853,19 @@ impl<T: Real> MagCalibration<T> {
         *self = next;
         Ok(())
     }
+}
+
+/// Do the estimate and the covariance of `filter` fit units `gain` times finer: every variance
+/// at most 1 and every parameter at most 32 in magnitude after the change?
+pub(super) fn fits_finer_units<T: Real, const N: usize>(
+    filter: &RecursiveRegression<T, N>,
+    gain: T,
+) -> bool {
+    let p = filter.covariance();
+    let small = (0..N).all(|i| p[i][i] * gain * gain <= T::one());
+    let fits = filter
+        .estimate()
+        .iter()
+        .all(|v| v.abs() * gain <= T::from_f64(32.0));
+    small && fits
 }

@@ -631,14 +631,7 @@ impl<T: Real> FieldNormCalibration<T> {
             // the finer units (as in the gyro-aided model), once the covariance and the
             // parameters fit them
             let gain = T::from_f64(UNIT_GAIN);
-            let p = self.filter.covariance();
-            let small = (0..NORM_PARAMETERS).all(|i| p[i][i] * gain * gain <= T::one());
-            let fits = self
-                .filter
-                .estimate()
-                .iter()
-                .all(|v| v.abs() * gain <= T::from_f64(32.0));
-            if small && fits {
+            if super::fits_finer_units(&self.filter, gain) {
                 let x = self.filter.estimate().map(|v| v * gain);
                 let g2 = gain * gain;
                 let p = self.filter.covariance().map(|row| row.map(|v| v * g2));
