@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A reduced test set under Miri (nightly): the 32-bit fixed-point kernels and arithmetic on raw
-# bit patterns (tests/prop_scalar.rs, few proptest cases; about 100 s). The crate has
+# bit patterns (tests/scalar/properties.rs, few proptest cases; about 100 s). The crate has
 # no `unsafe`; Miri checks the dependencies' unsafe code on these paths (nalgebra, fixed) and
 # catches arithmetic overflow as UB-free panics with exact semantics.
 #
@@ -25,6 +25,6 @@ echo "=== miri: fixed-point kernels on raw bit patterns (PROPTEST_CASES=$PROPTES
 # The 64-bit formats are skipped: Miri's own f64 `sin` of large arguments (the oracle's, not the
 # library's) is off by ~5e-12, i.e. ~1500 LSB of I16F48 (measured), so their 16-LSB checks
 # cannot be judged under Miri; they run natively in `cargo test`.
-cargo +nightly miri test --test prop_scalar -- --skip edge_pairs_all_formats \
+cargo +nightly miri test --test scalar -- properties:: --skip edge_pairs_all_formats \
     --skip i16f48_raw_bits --skip i32f32_raw_bits
 echo "miri.sh passed in $(( $(date +%s) - start )) s"

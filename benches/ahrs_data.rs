@@ -4,33 +4,19 @@
 use attitude::ahrs::{Ahrs, AhrsConfig, Status};
 use attitude::Error;
 use attitude::Real;
-use std::io::{BufRead, BufReader};
+// The benches read only the BROAD trial of the tests' loaders.
+#[allow(dead_code)]
+#[path = "../tests/support/recording.rs"]
+mod recording;
 
 /// First sample of the movement phase of trial 02.
 pub const MOVEMENT_START: usize = 11449;
 
-/// `[gyr, acc, mag]` rows `0..n` of trial 02 as f64.
+/// `[gyr, acc, mag]` rows `0..n` of trial 02 as f64 (the tests' loader).
 pub fn rows(n: usize) -> Vec<[f64; 9]> {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/broad/02_undisturbed_slow_rotation_B.csv.gz"
-    );
-    let f = std::fs::File::open(path).expect("tests/data/broad missing");
-    BufReader::new(flate2::read::GzDecoder::new(f))
-        .lines()
-        .skip(1)
-        .take(n)
-        .map(|l| {
-            let v: Vec<f64> = l
-                .unwrap()
-                .split(',')
-                .map(|x| x.parse().unwrap_or(f64::NAN))
-                .collect();
-            let mut r = [0.0; 9];
-            r.copy_from_slice(&v[1..10]);
-            r
-        })
-        .collect()
+    let mut imu = recording::Broad::load("02_undisturbed_slow_rotation_B").imu;
+    imu.truncate(n);
+    imu
 }
 
 /// One input sample in `T`.

@@ -6,7 +6,7 @@
 //!   count bit for bit unchanged;
 //! * with the exponential integrator and renormalisation every N ≤ 16 updates, `‖RᵀR − I‖_F`
 //!   stays within the baseline left by the TRIAD initialisation (or 64ε) plus
-//!   `Σ 8ε·max(1, θ_k²)` per update (tests/prop_filter.rs's bound).
+//!   `Σ 8ε·max(1, θ_k²)` per update (tests/filter/properties.rs's bound).
 #![no_main]
 
 use arbitrary::Arbitrary;

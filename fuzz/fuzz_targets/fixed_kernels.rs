@@ -1,16 +1,16 @@
 //! Every fixed-point kernel and operator on arbitrary raw bit patterns, in every format, against
-//! the exact / LSB oracles of `tests/prop_common` (the same checks as `tests/prop_scalar.rs`):
+//! the exact / LSB oracles of `tests/scalar/oracles.rs` (the same checks as `tests/scalar/properties.rs`):
 //! exact rounding and saturation for `+ − * / neg abs sqrt hypot hypot3 from_f64 dot3_add`,
 //! 2 LSB (32-bit) / 16 LSB (64-bit) against f64 for `sin cos atan2 asin acos`; no panic with
 //! overflow checks on.
 #![no_main]
 
-#[path = "../../tests/prop_common/mod.rs"]
-mod prop_common;
+#[path = "../../tests/scalar/oracles.rs"]
+mod oracles;
 
 use attitude::scalar::{I16F16, I16F48, I32F32, I4F28, I8F24};
 use libfuzzer_sys::fuzz_target;
-use prop_common::check_all;
+use oracles::check_all;
 
 fuzz_target!(|input: (u8, i64, i64, i64, u64)| {
     let (sel, a, b, c, f) = input;

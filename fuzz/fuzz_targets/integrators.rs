@@ -5,7 +5,7 @@
 //! * an accepted step leaves a valid matrix (finite / unsaturated);
 //! * exponential steps from `I` whose increments are representable (`|ωΔt|² < MAX`) keep
 //!   `‖RᵀR − I‖_F ≤ 64ε + 5nε·e^{nε/2} + Σ_k 64ε·max(1, θ_k²)` without renormalisation
-//!   (tests/drift.rs; the last term because `B = (1 − cos θ)/θ²` is rounded to ½ LSB absolute
+//!   (tests/integrate/drift.rs; the last term because `B = (1 − cos θ)/θ²` is rounded to ½ LSB absolute
 //!   and multiplied by `[v×]² ~ θ²`: one step of θ = 19.6 rad in I16F16 is 146 LSB off, found
 //!   by this target) and `≤ 64ε·max(1, θ²)` right after an orthogonal projection, with
 //!   `|det R − 1|` alike.

@@ -11,7 +11,7 @@
 //!   `R_mis` with `‖RᵀR − I‖ = 1.12`: not a rotation at all;
 //! * noise-free streams (arbitrary attitudes, a misalignment of at most 0.1 rad per axis, dip
 //!   from the input), opt-in with `ATTITUDE_FUZZ_STRICT=1`: when the solver reports convergence, the dip residual is ≤ `1e-3 + 1e4·ε`
-//!   (a loose bound: tests/calibration_misalignment.rs holds the tight ones). Recovery of
+//!   (a loose bound: tests/calibration/misalignment.rs holds the tight ones). Recovery of
 //!   `R_mis` itself is *not* asserted: with few or similar attitudes it is not determined (each
 //!   sample is one scalar constraint). Found by this target, fixed: `solve_iterated` reported
 //!   `converged = true` on 2 attitudes (I8F24, dip 0) with `R_mis` 0.057 rad from the truth —

@@ -1,7 +1,7 @@
 //! TRIAD on arbitrary vector pairs in every scalar type. Properties:
 //! * any inputs: `Ok` only with valid elements and a rotation within `k·ε/max(s, √ε)` (s the
 //!   smaller sine between the two directions, in f64; k = 16 floats / 48 fixed point, the
-//!   bounds of tests/prop_filter.rs), otherwise one of the documented errors; no panic;
+//!   bounds of tests/filter/properties.rs), otherwise one of the documented errors; no panic;
 //! * noise-free pairs `b = R r` built from arbitrary Euler angles: the anchor is matched and the
 //!   true `R` recovered within `k·ε/s` (6/16 and 6/32, prop_filter's bounds) plus the rounding of
 //!   `b = R r` (`8ε/m` per direction, divided by s about the anchor; m the shorter vector), when both

@@ -1,6 +1,6 @@
 //! The optimal Wahba solvers (SVD, q-method) on arbitrary weighted pairs in every scalar type.
 //! Properties:
-//! * no panic; an `Ok` is a valid rotation: `‖RᵀR − I‖_F ≤ 256ε` and `det R > 0` (tests/wahba.rs
+//! * no panic; an `Ok` is a valid rotation: `‖RᵀR − I‖_F ≤ 256ε` and `det R > 0` (tests/wahba/solvers.rs
 //!   asserts 1e-5 = 84ε (f32) / 170 LSB (I8F24) on its draws; 256ε covers every type).
 //!   This target found that an ill-conditioned profile broke it in fixed point (I8F24, pairs
 //!   `((20.8, 20.8, 20.8) ↔ (20.8, 20.8, 20.8), w 20.8)` and `((20.8, 20.8, 0.081) ↔
@@ -9,7 +9,7 @@
 //!   (1.5e-7 on that input); every type is held to the plain 256ε;
 //! * noise-free problems `b = R r` built from arbitrary directions and a rotation: both solvers
 //!   return the truth within `k·ε·σ₁/σ₂` (σ the singular values of the attitude profile in
-//!   f64; k = 256: tests/wahba.rs's 1e-15·σ₁/σ₂ in f64 is 4.5ε, and this target found 78ε·σ₁/σ₂
+//!   f64; k = 256: tests/wahba/solvers.rs's 1e-15·σ₁/σ₂ in f64 is 4.5ε, and this target found 78ε·σ₁/σ₂
 //!   in I8F24)
 //!   when σ₂ > 1e-2·σ₁. Except I4F28, found by this target and reported: in its range (±8) the
 //!   q-method lost 2.3e-3 rad and the SVD 6.9e-6 on well-posed two-pair problems (intermediate

@@ -13,7 +13,7 @@
 //! status and the counts are taken once per run.
 //!
 //! Every value is computed by the kernels of the per-sample path ([`Ahrs::update`]) in the same
-//! order, so the outputs are the per-sample path's bit for bit (`tests/ahrs_batch.rs`, in every
+//! order, so the outputs are the per-sample path's bit for bit (`tests/ahrs/batch.rs`, in every
 //! scalar type). What the runs do not cover goes through the per-sample path itself: the first
 //! sample, a sample that fails a check (a step `Δt ≤ 0` or beyond `max_dt`, invalid readings,
 //! a gyroscope step that cannot be integrated, a magnetometer present unlike in the run's first

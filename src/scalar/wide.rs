@@ -17,7 +17,7 @@
 //!   [`isqrt_u64_newton`] (Newton reciprocal square root, exact correction): multiplies only.
 //!
 //! Every variant returns the same bits as the plain formula for every input and every `F` in
-//! `0..=32` (integer arithmetic, no approximation); `tests/prop_wide.rs` checks that on random and
+//! `0..=32` (integer arithmetic, no approximation); `tests/scalar/wide.rs` checks that on random and
 //! structured raw bit patterns (and the reciprocal on all 2³¹ normalised divisors, an ignored
 //! test). The choice is `cfg`-based: `target_arch = "arm"` for ARM, and "no long multiply" is
 //! `all(target_arch = "arm", not(target_has_atomic = "32"))`: on stable Rust the ARM

@@ -72,7 +72,7 @@ pub fn normalize<T: Real>(v: &Vector3<T>) -> Result<Vector3<T>, Error> {
         // A short vector is first divided by its largest component: in fixed point its norm,
         // rounded to ½ LSB *absolute*, would otherwise carry a large relative error into the
         // result (a vector of a few LSB came out 6% short of unit length in I32F32, found by
-        // tests/prop_filter.rs). Vectors of length ≥ ½ (the usual sensor units) skip this.
+        // tests/filter/properties.rs). Vectors of length ≥ ½ (the usual sensor units) skip this.
         let m = v.x.abs().max(v.y.abs()).max(v.z.abs());
         v = Vector3::new(v.x / m, v.y / m, v.z / m);
         n = norm(&v);

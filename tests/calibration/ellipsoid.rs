@@ -5,27 +5,15 @@
 //! The BNO055 test reads `../shared/data/bno055` (no license, not copied here); it prints a note
 //! and returns when that folder is absent.
 
+use crate::support::recording::{shared_data, Table};
 use attitude::calibration::ellipsoid::{
     calibrate_ellipsoid, norm_stats, EllipsoidCalibration, NormStats, DEFAULT_ITERATIONS,
 };
 use attitude::so3::{frobenius_norm, norm, orthogonalize, rexp, Matrix3, Vector3};
 use attitude::{Error, Real};
 
-fn read_csv(path: &str) -> Vec<Vec<f64>> {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    text.lines()
-        .skip(1)
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split(',').map(|x| x.trim().parse().unwrap()).collect())
-        .collect()
-}
-
 fn data(name: &str) -> Vec<Vec<f64>> {
-    read_csv(&format!(
-        "{}/tests/data/course/{}",
-        env!("CARGO_MANIFEST_DIR"),
-        name
-    ))
+    Table::course(name).rows
 }
 
 struct HRef {
@@ -270,13 +258,12 @@ fn bad_inputs() {
 /// the folder is absent (the data carry no license and are not copied into the crate).
 #[test]
 fn bno055_tumble() {
-    let dir = format!("{}/../shared/data/bno055", env!("CARGO_MANIFEST_DIR"));
-    if !std::path::Path::new(&dir).is_dir() {
-        println!("note: {dir} not found; skipping the BNO055 tumble test");
+    let Some(dir) = shared_data("bno055") else {
         return;
-    }
+    };
     let load = |f: &str, scale: f64| -> Vec<Vector3<f64>> {
-        read_csv(&format!("{dir}/{f}"))
+        Table::read(&dir.join(f))
+            .rows
             .iter()
             .map(|r| Vector3::new(r[0], r[1], r[2]) * scale)
             .collect()

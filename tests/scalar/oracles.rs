@@ -1,4 +1,4 @@
-//! Exact oracles for the fixed-point kernels, shared by `tests/prop_scalar.rs` (proptest over raw
+//! Exact oracles for the fixed-point kernels, shared by `tests/scalar/properties.rs` (proptest over raw
 //! bit patterns) and the fuzz target `fuzz/fuzz_targets/fixed_kernels.rs` (included there with
 //! `#[path]`), so both drivers check the same properties.
 //!
@@ -11,7 +11,7 @@
 //!   bound is ½ LSB, and a result is on a rail (`!is_valid()`) exactly when the true value is at
 //!   or beyond the range.
 //! * `sin cos atan2 asin acos`: `f64` evaluated at the exact input (split as `hi + lo`, with a
-//!   first-order correction in `lo`, as in `tests/scalar_accuracy.rs`), bound 2 LSB for the
+//!   first-order correction in `lo`, as in `tests/scalar/accuracy.rs`), bound 2 LSB for the
 //!   32-bit formats and 16 LSB for the 64-bit ones (issue #2).
 #![allow(dead_code)]
 

@@ -7,31 +7,12 @@
 //! Tolerance 1e-12 rad: a few f64 roundings through the products, except where `acos` near 1
 //! amplifies them (totals near 0 are checked with 1e-7, the conditioning of `acos` at 1).
 
+use crate::support::quaternion::{axis_angle, multiply, normalise};
 use attitude::broad::{
     broad_error, error_quaternion, remove_heading, signed_heading_error, BroadAccumulator,
     HeadingOffset, Rmse,
 };
 use proptest::prelude::*;
-
-fn qmul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
-}
-
-fn axis_angle(axis: [f64; 3], angle: f64) -> [f64; 4] {
-    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
-    let (s, c) = (angle / 2.0).sin_cos();
-    [c, s * axis[0] / n, s * axis[1] / n, s * axis[2] / n]
-}
-
-fn unit(q: [f64; 4]) -> [f64; 4] {
-    let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
-    q.map(|x| x / n)
-}
 
 proptest! {
     #[test]
@@ -42,9 +23,9 @@ proptest! {
         r in prop::array::uniform4(-1.0f64..1.0),
     ) {
         prop_assume!(r.iter().map(|x| x * x).sum::<f64>() > 1e-3);
-        let q_ref = unit(r);
-        let q_err = qmul(axis_angle([0.0, 0.0, 1.0], delta), axis_angle([phi.cos(), phi.sin(), 0.0], theta));
-        let q_est = qmul(q_err, q_ref);
+        let q_ref = normalise(r);
+        let q_err = multiply(axis_angle([0.0, 0.0, 1.0], delta), axis_angle([phi.cos(), phi.sin(), 0.0], theta));
+        let q_est = multiply(q_err, q_ref);
         let e = broad_error(q_est, q_ref);
         prop_assert!((e.heading - delta.abs()).abs() < 1e-9, "heading {} vs {}", e.heading, delta);
         prop_assert!((e.inclination - theta).abs() < 1e-7, "incl {} vs {}", e.inclination, theta);
@@ -74,7 +55,7 @@ fn pure_cases() {
     assert!(e.heading.abs() < 1e-12);
     // the error is q_est ⊗ conj(q_ref), expressed in E
     let q_ref = axis_angle([0.3, -0.2, 0.9], 1.1);
-    let qe = error_quaternion(qmul(axis_angle([0.0, 0.0, 1.0], d), q_ref), q_ref);
+    let qe = error_quaternion(multiply(axis_angle([0.0, 0.0, 1.0], d), q_ref), q_ref);
     assert!((qe[3].abs() - (d / 2.0).sin()).abs() < 1e-12);
     // a half turn about z: heading π (z/w = ±∞ → atan = π/2)
     let e = broad_error([0.0, 0.0, 0.0, 1.0], id);

@@ -4,10 +4,10 @@
 //! the course trajectory), orthonormality error and attitude error against the exact or `f64`
 //! reference, from [`attitude::precision::drift_table`].
 //!
-//! * Default run (`cargo test --test drift`): 10², 10³, 10⁴ steps.
-//! * Long run, opt-in: `cargo test --release --test drift -- --ignored` adds 10⁵ and 10⁶ steps
+//! * Default run (`cargo test --test integrate drift::`): 10², 10³, 10⁴ steps.
+//! * Long run, opt-in: `cargo test --release --test integrate -- --ignored drift::` adds 10⁵ and 10⁶ steps
 //!   (about 35 s on one core) and asserts the same bounds; `--nocapture` prints the table
-//!   (measured values: tests/drift_table.md).
+//!   (measured values: tests/integrate/drift_table.md).
 //!
 //! Inputs, all at Δt = 0.02 s (the course's 50 Hz), from `R₀ = I`:
 //! * constant `ω = (10, −20, 30) °/s` (θ = |ω|Δt = 0.01306 rad per step);
@@ -261,7 +261,7 @@ fn drift_short_horizons() {
     all_types(&[100, 1_000, 10_000], false);
 }
 
-/// 10² … 10⁶ steps (opt-in: `cargo test --release --test drift -- --ignored --nocapture`);
+/// 10² … 10⁶ steps (opt-in: `cargo test --release --test integrate -- --ignored --nocapture drift::`);
 /// prints the full table in Markdown.
 #[test]
 #[ignore]

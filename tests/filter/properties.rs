@@ -18,7 +18,7 @@
 //!   angles and quaternion), or fails with a typed error and leaves the state bit for bit
 //!   unchanged;
 //! * with the exponential integrator and renormalisation every 8 updates (the default config),
-//!   `‖RᵀR − I‖_F` stays ≤ `64ε + k·n·ε·max(1, θ²)` (tests/drift.rs's per-step growth, the
+//!   `‖RᵀR − I‖_F` stays ≤ `64ε + k·n·ε·max(1, θ²)` (tests/integrate/drift.rs's per-step growth, the
 //!   `θ²` factor for large increments as found by the `integrators` fuzz target).
 //!
 //! Bounds (`k`, in units of ε = the type's resolution) were measured with `--ignored measure`.
@@ -26,6 +26,8 @@
 // `!(x <= y)` is deliberate: true for NaN.
 #![allow(clippy::nonminimal_bool, clippy::neg_cmp_op_on_partial_ord)]
 
+use crate::support::budget::{budget, within, Budget};
+use crate::support::tolerance::{matrix_f64, orthonormality_f64, vec3, vector_f64};
 use attitude::filter::{ComplementaryFilter, Config};
 use attitude::integrate::{Exponential, ForwardEuler, Integrator, RenormMethod, RenormPolicy};
 use attitude::scalar::{I16F16, I16F48, I32F32, I4F28, I8F24};
@@ -34,22 +36,6 @@ use attitude::wahba::{triad, Anchor, VectorPair};
 use attitude::{Error, Real};
 use proptest::prelude::*;
 
-fn mf<T: Real>(m: &Matrix3<T>) -> Matrix3<f64> {
-    m.map(|e| e.to_f64())
-}
-fn orth(m: &Matrix3<f64>) -> f64 {
-    (m.transpose() * m - Matrix3::identity())
-        .iter()
-        .map(|x| x * x)
-        .sum::<f64>()
-        .sqrt()
-}
-fn v3<T: Real>(v: [f64; 3]) -> Vector3<T> {
-    Vector3::new(T::from_f64(v[0]), T::from_f64(v[1]), T::from_f64(v[2]))
-}
-fn vf<T: Real>(v: &Vector3<T>) -> Vector3<f64> {
-    v.map(|x| x.to_f64())
-}
 fn unit(v: Vector3<f64>) -> Vector3<f64> {
     v / v.dot(&v).sqrt()
 }
@@ -67,17 +53,6 @@ fn sine(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
 // ---------------------------------------------------------------------------------------------
 // TRIAD
 
-/// Multipliers (in ε/s) for TRIAD: orthonormality, anchor match, recovery of the true R.
-/// Measured maxima (50 000 draws, `measure`): floats 6.5 / 2.5 / 1.9, fixed point 21.6 / 6.4 /
-/// 12.5 (I32F32, I32F32, I16F16); bounds ≥ 2× those.
-fn triad_k<T: Real>() -> (f64, f64, f64) {
-    if T::NAME.starts_with('f') {
-        (16.0, 6.0, 6.0)
-    } else {
-        (48.0, 16.0, 32.0)
-    }
-}
-
 /// Noise-free TRIAD; returns the three errors in units of ε/s.
 fn p_triad<T: Real>(
     e: [f64; 3],
@@ -86,18 +61,21 @@ fn p_triad<T: Real>(
     first: bool,
 ) -> Result<[f64; 3], String> {
     let r_true = Euler::new(T::from_f64(e[0]), T::from_f64(e[1]), T::from_f64(e[2])).to_dcm();
-    let (g, h) = (v3::<T>(r1), v3::<T>(r2));
+    let (g, h) = (vec3::<T>(r1), vec3::<T>(r2));
     let (bg, bh) = (r_true * g, r_true * h);
     let anchor = if first { Anchor::First } else { Anchor::Second };
     let r = triad(&VectorPair::new(bg, g), &VectorPair::new(bh, h), anchor)
         .map_err(|e| format!("triad: {e}"))?;
-    let s = sine(&vf(&g), &vf(&h)).min(sine(&vf(&bg), &vf(&bh)));
-    let rf = mf(&r);
+    let s = sine(&vector_f64(&g), &vector_f64(&h)).min(sine(&vector_f64(&bg), &vector_f64(&bh)));
+    let rf = matrix_f64(&r);
     let scale = T::EPSILON_F64 / s;
-    let o = orth(&rf).max((determinant(&rf) - 1.0).abs()) / scale;
+    let o = orthonormality_f64(&rf).max((determinant(&rf) - 1.0).abs()) / scale;
     let (ra, ba) = if first { (g, bg) } else { (h, bh) };
-    let anchor_err = (rf * unit(vf(&ra)) - unit(vf(&ba))).abs().max() / scale;
-    let ang = rotation_angle_between(&rf, &mf(&r_true)) / scale;
+    let anchor_err = (rf * unit(vector_f64(&ra)) - unit(vector_f64(&ba)))
+        .abs()
+        .max()
+        / scale;
+    let ang = rotation_angle_between(&rf, &matrix_f64(&r_true)) / scale;
     Ok([o, anchor_err, ang])
 }
 
@@ -113,11 +91,13 @@ fn p_triad_any<T: Real>(v: [Vector3<T>; 4], first: bool) -> Result<(), String> {
             if !r.iter().all(|x| x.is_valid()) {
                 return Err(format!("invalid element in {r}"));
             }
-            let s = sine(&vf(&v[0]), &vf(&v[2])).min(sine(&vf(&v[1]), &vf(&v[3])));
-            let rf = mf(&r);
-            let e = orth(&rf).max((determinant(&rf) - 1.0).abs());
+            let s = sine(&vector_f64(&v[0]), &vector_f64(&v[2]))
+                .min(sine(&vector_f64(&v[1]), &vector_f64(&v[3])));
+            let rf = matrix_f64(&r);
+            let e = orthonormality_f64(&rf).max((determinant(&rf) - 1.0).abs());
             // the √ε floor on s is TRIAD's documented parallel threshold
-            let lim = triad_k::<T>().0 * T::EPSILON_F64 / s.max(T::EPSILON_F64.sqrt())
+            let lim = budget::<T>(Budget::TriadOrthonormality) * T::EPSILON_F64
+                / s.max(T::EPSILON_F64.sqrt())
                 + 16.0 * T::EPSILON_F64;
             if !(e <= lim) {
                 return Err(format!("not a rotation: {e:e} > {lim:e} (s = {s:e})"));
@@ -217,7 +197,12 @@ fn p_filter<T: Real, I: Integrator>(
     let mut growth = 64.0;
     for s in stream {
         let (r0, b0, n0) = (*f.dcm(), *f.bias(), f.steps());
-        let res = f.update(v3(s.gyro), v3(s.acc), s.mag.map(v3), T::from_f64(s.dt));
+        let res = f.update(
+            vec3(s.gyro),
+            vec3(s.acc),
+            s.mag.map(vec3),
+            T::from_f64(s.dt),
+        );
         match res {
             Err(_) => {
                 if !same(&r0, f.dcm())
@@ -249,10 +234,10 @@ fn p_filter<T: Real, I: Integrator>(
                 if fb.initialised {
                     // TRIAD replaced R: its own error (≤ 48ε/s, checked by the TRIAD properties;
                     // large for nearly parallel acc and mag) is the new baseline
-                    growth = (2.0 * orth(&mf(f.dcm())) / eps).max(64.0) + 8.0;
+                    growth = (2.0 * orthonormality_f64(&matrix_f64(f.dcm())) / eps).max(64.0) + 8.0;
                 }
                 if I::NAME == "exponential" {
-                    let o = orth(&mf(f.dcm()));
+                    let o = orthonormality_f64(&matrix_f64(f.dcm()));
                     worst = worst.max(o / (eps * growth));
                 }
             }
@@ -272,20 +257,19 @@ macro_rules! props {
                 #![proptest_config(ProptestConfig::with_cases(256))]
                 #[test]
                 fn triad_noise_free(e in angles(), (a, b) in two_dirs(), first in any::<bool>()) {
-                    let k = triad_k::<T>();
                     let got = p_triad::<T>(e, a, b, first).map_err(TestCaseError::fail)?;
-                    prop_assert!(got[0] <= k.0, "orthonormality {} ε/s", got[0]);
-                    prop_assert!(got[1] <= k.1, "anchor {} ε/s", got[1]);
-                    prop_assert!(got[2] <= k.2, "angle {} ε/s", got[2]);
+                    within::<T>(Budget::TriadOrthonormality, got[0]).map_err(TestCaseError::fail)?;
+                    within::<T>(Budget::TriadAnchor, got[1]).map_err(TestCaseError::fail)?;
+                    within::<T>(Budget::TriadRecovery, got[2]).map_err(TestCaseError::fail)?;
                 }
                 #[test]
                 fn triad_any_input(a in any_vec(), b in any_vec(), c in any_vec(), d in any_vec(), first in any::<bool>()) {
-                    p_triad_any::<T>([v3(a), v3(b), v3(c), v3(d)], first).map_err(TestCaseError::fail)?;
+                    p_triad_any::<T>([vec3(a), vec3(b), vec3(c), vec3(d)], first).map_err(TestCaseError::fail)?;
                 }
                 #[test]
                 fn triad_parallel_is_an_error(a in dir(), k in 0.1f64..4.0, r in dir()) {
-                    let (va, vb) = (v3::<T>(a), v3::<T>([a[0] * k, a[1] * k, a[2] * k]));
-                    let res = triad(&VectorPair::new(va, v3(r)), &VectorPair::new(vb, v3([r[1], r[2], r[0]])), Anchor::First);
+                    let (va, vb) = (vec3::<T>(a), vec3::<T>([a[0] * k, a[1] * k, a[2] * k]));
+                    let res = triad(&VectorPair::new(va, vec3(r)), &VectorPair::new(vb, vec3([r[1], r[2], r[0]])), Anchor::First);
                     prop_assert!(matches!(res, Err(Error::ParallelVectors)), "{res:?}");
                 }
                 #[test]
@@ -336,7 +320,7 @@ fn measure_type<T: Real>() {
     );
 }
 
-/// Prints the measured maxima behind `triad_k`: `cargo test --test prop_filter -- --ignored
+/// Prints the measured maxima behind the TRIAD budgets: `cargo test --test filter -- --ignored
 /// --nocapture measure`.
 #[test]
 #[ignore]

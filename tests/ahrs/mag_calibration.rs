@@ -7,6 +7,7 @@
 // matrices indexed together: a range loop is the clearest form
 #![allow(clippy::needless_range_loop)]
 
+use crate::support::quaternion::{multiply, normalise, rotate, rotate_inverse};
 use attitude::ahrs::mag_calibration::{BlockOutcome, MagCalibration};
 use attitude::scalar::I8F24;
 use attitude::Real;
@@ -24,30 +25,6 @@ impl Rng {
     fn gauss(&mut self) -> f64 {
         (0..12).map(|_| self.next() * 0.5).sum::<f64>() * 1.0
     }
-}
-
-fn qmul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
-}
-/// `v_s = qᵀ v_6` for `q` (S → 6D).
-fn rot_t(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
-    let c = [q[0], -q[1], -q[2], -q[3]];
-    let p = qmul(qmul(c, [0.0, v[0], v[1], v[2]]), q);
-    [p[1], p[2], p[3]]
-}
-fn rot(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
-    let c = [q[0], -q[1], -q[2], -q[3]];
-    let p = qmul(qmul(q, [0.0, v[0], v[1], v[2]]), c);
-    [p[1], p[2], p[3]]
-}
-fn normalise(q: [f64; 4]) -> [f64; 4] {
-    let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
-    q.map(|x| x / n)
 }
 
 /// The field (NED-like 6D frame, |B| = 1 × `unit`, dip 60°).
@@ -76,7 +53,7 @@ fn random_case(rng: &mut Rng, b_max: f64, soft: f64) -> Case {
 }
 
 fn reading(case: &Case, q: [f64; 4], unit: f64, noise: f64, rng: &mut Rng) -> [f64; 3] {
-    let m = rot_t(q, field(unit));
+    let m = rotate_inverse(q, field(unit));
     let mut out = [0.0; 3];
     for i in 0..3 {
         out[i] = case.s[i][0] * m[0]
@@ -131,8 +108,8 @@ impl Tumble {
         ];
         let s2 = (a / 2.0).sin();
         let half = [(a / 2.0).cos(), h[0] / a * s2, h[1] / a * s2, h[2] / a * s2];
-        let q_mid = normalise(qmul(self.q, half));
-        self.q = normalise(qmul(self.q, dq));
+        let q_mid = normalise(multiply(self.q, half));
+        self.q = normalise(multiply(self.q, dq));
         q_mid
     }
 }
@@ -151,7 +128,7 @@ fn feed<T: Real>(
     rng: &mut Rng,
 ) -> BlockOutcome {
     let m_s = reading(case, q_mid, unit, noise, rng);
-    let mut m6 = rot(q_mid, m_s);
+    let mut m6 = rotate(q_mid, m_s);
     for i in 0..3 {
         m6[i] += extra[i] * unit;
     }
@@ -365,7 +342,7 @@ fn small_rotation_check<T: Real>(unit: f64) {
     let mut first = None;
     for k in 0..1000 {
         let a = 4f64.to_radians() * (k as f64 * 0.3).sin() / 2.0;
-        let q = normalise(qmul(base, [a.cos(), a.sin(), 0.0, 0.0]));
+        let q = normalise(multiply(base, [a.cos(), a.sin(), 0.0, 0.0]));
         feed(&mut cal, &case, q, unit, 0.005, [0.0; 3], false, &mut rng);
         if k == 0 {
             first = Some(cal.state().parameters);
@@ -455,7 +432,7 @@ fn ahrs_tumble<T: Real>(
         }
         let h = w.map(|x| x * dt / 2.0);
         let a = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt().max(1e-15);
-        q = normalise(qmul(
+        q = normalise(multiply(
             q,
             [
                 a.cos(),
@@ -464,14 +441,14 @@ fn ahrs_tumble<T: Real>(
                 h[2] / a * a.sin(),
             ],
         ));
-        let acc = rot_t(q, [0.0, 0.0, -9.81]);
+        let acc = rotate_inverse(q, [0.0, 0.0, -9.81]);
         let m = reading(case, q, 44.0, 0.0, &mut rng);
         f.update(to_t(w), to_t(acc), Some(to_t(m)), T::from_f64(dt))
             .unwrap();
         // heading error: the estimate's x axis against the truth's, about the vertical
         let e = f.quaternion();
         let qe = [e.w.to_f64(), e.x.to_f64(), e.y.to_f64(), e.z.to_f64()];
-        let (xe, xt) = (rot(qe, [1.0, 0.0, 0.0]), rot(q, [1.0, 0.0, 0.0]));
+        let (xe, xt) = (rotate(qe, [1.0, 0.0, 0.0]), rotate(q, [1.0, 0.0, 0.0]));
         let d = (xe[1].atan2(xe[0]) - xt[1].atan2(xt[0])).to_degrees();
         heading_errors.push((d + 540.0) % 360.0 - 180.0);
     }
@@ -660,7 +637,7 @@ fn norm_disturbances<T: Real>(unit: f64) {
     // ±4° about x around the last orientation
     for k in 0..1000 {
         let a = 4f64.to_radians() * (k as f64 * 0.3).sin() / 2.0;
-        let q = normalise(qmul(q, [a.cos(), a.sin(), 0.0, 0.0]));
+        let q = normalise(multiply(q, [a.cos(), a.sin(), 0.0, 0.0]));
         let m = reading(&case, q, unit, 0.005, &mut rng);
         assert_eq!(cal.learn(&to_t::<T, 3>(m)), BlockOutcome::NotExcited);
     }
@@ -673,7 +650,7 @@ fn norm_disturbances<T: Real>(unit: f64) {
         let s = (core::f64::consts::PI * k as f64 / 50.0).sin();
         let q = motion.next(3.0);
         let mut m = reading(&case, q, unit, 0.005, &mut rng);
-        let extra = rot_t(q, [0.3 * s, -0.2 * s, 0.1 * s]);
+        let extra = rotate_inverse(q, [0.3 * s, -0.2 * s, 0.1 * s]);
         for i in 0..3 {
             m[i] += extra[i] * unit;
         }
@@ -744,23 +721,14 @@ fn field_norm_invalid_input_and_restore() {
 /// ellipsoid fit on all of them (4.0 %). Also printed: the spread of the readings as they come
 /// out of `calibrate` after it is first applied (causal).
 fn bno055_field_norm<T: Real>(unit_ut: f64) -> Option<(f64, f64)> {
+    use crate::support::recording::{shared_data, Table};
     use attitude::calibration::ellipsoid::{calibrate_ellipsoid, norm_stats};
     use attitude::so3::Vector3;
-    let path = format!(
-        "{}/../shared/data/bno055/tumble_MAG.csv",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let Ok(text) = std::fs::read_to_string(&path) else {
-        println!("note: {path} not found; skipping the BNO055 field-norm test");
-        return None;
-    };
-    let counts: Vec<[f64; 3]> = text
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|x| x.trim().parse().unwrap()).collect();
-            [v[0], v[1], v[2]]
-        })
+    let path = shared_data("bno055/tumble_MAG.csv")?;
+    let counts: Vec<[f64; 3]> = Table::read(&path)
+        .rows
+        .iter()
+        .map(|v| [v[0], v[1], v[2]])
         .collect();
     assert_eq!(counts.len(), 1228);
     let ut: Vec<Vector3<f64>> = counts

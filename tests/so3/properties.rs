@@ -17,13 +17,15 @@
 //!
 //! **Bounds.** Each is `k · ε(T)` with `ε` the type's resolution ([`Real::EPSILON_F64`]: machine
 //! epsilon for floats, one LSB for fixed point). `k` was set from a measurement over 200 000
-//! random draws per property and type (`cargo test --test prop_so3 -- --ignored --nocapture
-//! measure` prints it), with a margin of at least 2× on the largest value seen; see [`K`] for
-//! the per-type values and the reason for each.
+//! random draws per property and type (`cargo test --test so3 -- --ignored --nocapture
+//! measure` prints it), with a margin of at least 2× on the largest value seen; the per-type values
+//! and the reason for each are in `tests/support/budget.rs`.
 
 // `!(x <= lim)` is deliberate: it is true for NaN.
 #![allow(clippy::nonminimal_bool, clippy::neg_cmp_op_on_partial_ord)]
 
+use crate::support::budget::{budget, Budget};
+use crate::support::tolerance::{matrix_f64, orthonormality_f64, vec3};
 use attitude::scalar::{I16F16, I16F48, I32F32, I4F28, I8F24};
 use attitude::so3::{
     determinant, orthogonalize, renormalize_premerlani, rexp, rotation_angle_between, Euler,
@@ -35,16 +37,6 @@ use proptest::prelude::*;
 // ---------------------------------------------------------------------------------------------
 // Metrics in f64 on the stored values
 
-fn mf<T: Real>(m: &Matrix3<T>) -> Matrix3<f64> {
-    m.map(|e| e.to_f64())
-}
-fn orth(m: &Matrix3<f64>) -> f64 {
-    (m.transpose() * m - Matrix3::identity())
-        .iter()
-        .map(|x| x * x)
-        .sum::<f64>()
-        .sqrt()
-}
 fn det_err(m: &Matrix3<f64>) -> f64 {
     (determinant(m) - 1.0).abs()
 }
@@ -61,99 +53,30 @@ fn wrap(a: f64) -> f64 {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Per-type bounds
+// Per-type bounds: the budgets are in `tests/support/budget.rs`
 
-/// Bound multipliers `k` (bound = `k·ε(T)`) for one type.
-#[derive(Clone, Copy, Debug)]
-struct K {
-    /// `rexp`: orthonormality and `|det − 1|`. Each element is a short sum of products rounded
-    /// to the type; plus, for fixed point, the ≤ 2 LSB error of `sin_cos` and the series.
-    rexp: f64,
-    /// `Euler::to_dcm`: three products of elementary rotations (each ≤ 2 LSB per `sin_cos`).
-    euler: f64,
-    /// `Quaternion::normalized` (`|‖q‖ − 1|`) and `Quaternion::to_dcm` orthonormality: one
-    /// division per component, then sums of products.
-    quat: f64,
-    /// `orthogonalize`: Newton stops when a step is ≤ 16ε; the residual is a few ε.
-    ortho: f64,
-    /// Euler round trip, per angle: `err ≤ k·ε·(1 + 1/cos θ)` (yaw and roll lose conditioning
-    /// as `1/cos θ` near the gimbal lock).
-    euler_rt: f64,
-    /// DCM-level round trips (Euler and quaternion): angles of matrices with `k·ε` element
-    /// errors.
-    dcm_rt: f64,
-    /// `rotation_angle_between` against the exact angle of a known increment.
-    angle: f64,
-    /// `renormalize_premerlani`: residual beyond the second-order term `10·δ²`.
-    premerlani: f64,
+/// Largest `|pitch|` margin to 90° for per-angle Euler round trips: `from_dcm` switches to its
+/// gimbal-lock rule when `cos θ ≤ 4ε`, and below about `1e3·ε` the `1/cos θ` factor makes
+/// per-angle errors meaningless (the DCM-level round trip covers that region).
+fn margin<T: Real>() -> f64 {
+    (1e3 * T::EPSILON_F64).max(1e-6)
 }
-
-trait Bounds: Real {
-    const K: K;
-    /// Largest `|pitch|` margin to 90° for per-angle Euler round trips: `from_dcm` switches to
-    /// its gimbal-lock rule when `cos θ ≤ 4ε`, and below about `1e3·ε` the `1/cos θ` factor makes
-    /// per-angle errors meaningless (the DCM-level round trip covers that region).
-    fn margin() -> f64 {
-        (1e3 * Self::EPSILON_F64).max(1e-6)
-    }
-}
-
-// Floats: rounding of a few dozen operations, ≤ 1 ulp each (libm is faithful). Measured maxima
-// (50 000 draws, in ε): see the `measure` test.
-const FLOAT_K: K = K {
-    rexp: 16.0,      // measured 8.5 (f64), 7.0 (f32)
-    euler: 8.0,      // measured 3.4
-    quat: 40.0,      // measured 17.2: norm ≤ 2ε off, the DCM's 1 − 2(y² + z²) quadruples it
-    ortho: 8.0,      // measured 3.3
-    premerlani: 8.0, // measured 2.2
-    euler_rt: 4.0,   // measured 1.06
-    dcm_rt: 10.0,    // measured 4.5
-    angle: 8.0,      // measured 4.0
-};
-impl Bounds for f64 {
-    const K: K = FLOAT_K;
-}
-impl Bounds for f32 {
-    const K: K = FLOAT_K;
-}
-// Fixed point: each product rounds to ½ LSB, sin_cos ≤ 2 LSB, so elements carry a few LSB.
-const FIXED_K: K = K {
-    rexp: 32.0,       // measured 16.3 (I8F24): 9 sums of 3 rounded products + 2-LSB trig
-    euler: 16.0,      // measured 6.5
-    quat: 40.0,       // measured 19.1 (62 before `normalized` divided by the largest component)
-    ortho: 16.0,      // measured 5.7
-    premerlani: 16.0, // measured 5.1
-    euler_rt: 4.0,    // measured 1.5
-    dcm_rt: 16.0,     // measured 7.9 (after the from_dcm roll fix; 1.2e7 before it)
-    angle: 16.0,      // measured 6.5
-};
-macro_rules! fixed_bounds {
-    ($($t:ty),*) => {$(
-        impl Bounds for $t {
-            const K: K = FIXED_K;
-        }
-    )*};
-}
-fixed_bounds!(I8F24, I16F16, I4F28, I16F48, I32F32);
 
 // ---------------------------------------------------------------------------------------------
 // Properties: each returns the measured value divided by ε, or an error for a hard failure
 
 type Res = Result<f64, String>;
 
-fn v3<T: Real>(v: [f64; 3]) -> Vector3<T> {
-    Vector3::new(T::from_f64(v[0]), T::from_f64(v[1]), T::from_f64(v[2]))
-}
-
 /// rexp of ω ∈ [−5, 5]³ rad/s over dt ∈ (0, 0.3] s (θ ≤ 2.6 rad: `[v×]²` stays inside I4F28).
 fn p_rexp<T: Real>(w: [f64; 3], dt: f64) -> Res {
-    let r = mf(&rexp(&v3::<T>(w), T::from_f64(dt)));
-    Ok(orth(&r).max(det_err(&r)) / T::EPSILON_F64)
+    let r = matrix_f64(&rexp(&vec3::<T>(w), T::from_f64(dt)));
+    Ok(orthonormality_f64(&r).max(det_err(&r)) / T::EPSILON_F64)
 }
 
 fn p_euler_dcm<T: Real>(e: [f64; 3]) -> Res {
-    let r = mf(&Euler::new(T::from_f64(e[0]), T::from_f64(e[1]), T::from_f64(e[2])).to_dcm());
-    Ok(orth(&r).max(det_err(&r)) / T::EPSILON_F64)
+    let r =
+        matrix_f64(&Euler::new(T::from_f64(e[0]), T::from_f64(e[1]), T::from_f64(e[2])).to_dcm());
+    Ok(orthonormality_f64(&r).max(det_err(&r)) / T::EPSILON_F64)
 }
 
 /// Normalises `q` (components in [−1, 1], norm ≥ 0.1), checks `w ≥ 0`, unit norm and the DCM.
@@ -174,37 +97,40 @@ fn p_quat<T: Real>(q: [f64; 4]) -> Res {
         .map(|c| c.to_f64().powi(2))
         .sum::<f64>()
         .sqrt();
-    let r = mf(&u.to_dcm());
-    Ok(((n - 1.0).abs()).max(orth(&r)).max(det_err(&r)) / T::EPSILON_F64)
+    let r = matrix_f64(&u.to_dcm());
+    Ok(((n - 1.0).abs())
+        .max(orthonormality_f64(&r))
+        .max(det_err(&r))
+        / T::EPSILON_F64)
 }
 
 /// A rotation perturbed by `δ·E` (E ∈ [−1, 1]^9, δ ≤ 0.1): `orthogonalize` returns a rotation,
 /// close to the unperturbed one (within `2δ` rad, since the polar factor moves by at most the
 /// skew part of the perturbation).
 fn p_ortho<T: Real>(w: [f64; 3], e: [f64; 9], delta: f64) -> Res {
-    let r0 = rexp(&v3::<T>(w), T::from_f64(0.3));
+    let r0 = rexp(&vec3::<T>(w), T::from_f64(0.3));
     let pert = Matrix3::from_iterator(e.iter().map(|x| T::from_f64(x * delta)));
     let r = orthogonalize(&(r0 + pert)).map_err(|e| format!("orthogonalize: {e}"))?;
-    let (r, r0) = (mf(&r), mf(&r0));
+    let (r, r0) = (matrix_f64(&r), matrix_f64(&r0));
     if angle(&r, &r0) > 2.0 * delta * 3.0 + 1e3 * T::EPSILON_F64 {
         return Err(format!("moved {} rad for δ = {delta}", angle(&r, &r0)));
     }
-    Ok(orth(&r).max(det_err(&r)) / T::EPSILON_F64)
+    Ok(orthonormality_f64(&r).max(det_err(&r)) / T::EPSILON_F64)
 }
 
 /// Premerlani–Bizard on a rotation perturbed by δ ≤ 1e-3 (δ ≥ 100ε so the perturbation is
 /// representable): the error after is ≤ 10·err_before² + k·ε (second order).
 fn p_premerlani<T: Real>(w: [f64; 3], e: [f64; 9], delta: f64) -> Res {
-    let r0 = rexp(&v3::<T>(w), T::from_f64(0.3));
+    let r0 = rexp(&vec3::<T>(w), T::from_f64(0.3));
     let pert = Matrix3::from_iterator(e.iter().map(|x| T::from_f64(x * delta)));
-    let before = orth(&mf(&(r0 + pert)));
-    let after = orth(&mf(&renormalize_premerlani(&(r0 + pert))));
+    let before = orthonormality_f64(&matrix_f64(&(r0 + pert)));
+    let after = orthonormality_f64(&matrix_f64(&renormalize_premerlani(&(r0 + pert))));
     Ok(((after - 10.0 * before * before).max(0.0)) / T::EPSILON_F64)
 }
 
 /// Euler → DCM → Euler for |pitch| ≤ 90° − margin: per angle, `err/(ε(1 + 1/cos θ))`.
-fn p_euler_rt<T: Bounds>(e: [f64; 3]) -> Res {
-    let lim = std::f64::consts::FRAC_PI_2 - T::margin();
+fn p_euler_rt<T: Real>(e: [f64; 3]) -> Res {
+    let lim = std::f64::consts::FRAC_PI_2 - margin::<T>();
     let e = [e[0], e[1].clamp(-lim, lim), e[2]];
     let ang = Euler::new(T::from_f64(e[0]), T::from_f64(e[1]), T::from_f64(e[2]));
     let back = Euler::from_dcm(&ang.to_dcm()).map_err(|e| format!("from_dcm: {e}"))?;
@@ -223,16 +149,16 @@ fn p_dcm_rt<T: Real>(e: [f64; 3]) -> Res {
     let ang = Euler::new(T::from_f64(e[0]), T::from_f64(e[1]), T::from_f64(e[2]));
     let r = ang.to_dcm();
     let back = Euler::from_dcm(&r).map_err(|e| format!("from_dcm: {e}"))?;
-    let a = angle(&mf(&r), &mf(&back.to_dcm()));
+    let a = angle(&matrix_f64(&r), &matrix_f64(&back.to_dcm()));
     let q = Quaternion::from_dcm(&r).map_err(|e| format!("quaternion: {e}"))?;
-    let b = angle(&mf(&r), &mf(&q.to_dcm()));
+    let b = angle(&matrix_f64(&r), &matrix_f64(&q.to_dcm()));
     Ok(a.max(b) / T::EPSILON_F64)
 }
 
 /// `rotation_angle_between(R, Rexp(ω, dt)·R)`: symmetric bit for bit, in [0, π], equal to θ.
 fn p_angle<T: Real>(w: [f64; 3], dt: f64, e: [f64; 3]) -> Res {
     let r = Euler::new(T::from_f64(e[0]), T::from_f64(e[1]), T::from_f64(e[2])).to_dcm();
-    let wt = v3::<T>(w);
+    let wt = vec3::<T>(w);
     let dtt = T::from_f64(dt);
     let r2 = rexp(&wt, dtt) * r;
     let a = rotation_angle_between(&r, &r2);
@@ -354,36 +280,36 @@ macro_rules! so3_props {
                 #![proptest_config(ProptestConfig::with_cases(512))]
                 #[test]
                 fn rexp_is_rotation(w in rate(), dt in dt()) {
-                    check("rexp", T::K.rexp, p_rexp::<T>(w, dt))?;
+                    check("rexp", budget::<T>(Budget::Rexp), p_rexp::<T>(w, dt))?;
                 }
                 #[test]
                 fn euler_to_dcm_is_rotation(e in angles()) {
-                    check("Euler::to_dcm", T::K.euler, p_euler_dcm::<T>(e))?;
+                    check("Euler::to_dcm", budget::<T>(Budget::EulerToDcm), p_euler_dcm::<T>(e))?;
                 }
                 #[test]
                 fn quaternion_unit_and_rotation(q in quat()) {
-                    check("quaternion", T::K.quat, p_quat::<T>(q))?;
+                    check("quaternion", budget::<T>(Budget::Quaternion), p_quat::<T>(q))?;
                 }
                 #[test]
                 fn orthogonalize_is_rotation(w in rate(), e in mat(), d in 0.0f64..0.1) {
-                    check("orthogonalize", T::K.ortho, p_ortho::<T>(w, e, d))?;
+                    check("orthogonalize", budget::<T>(Budget::Orthogonalize), p_ortho::<T>(w, e, d))?;
                 }
                 #[test]
                 fn premerlani_second_order(w in rate(), e in mat(), d in 0.0f64..1e-3) {
                     let d = d.max(100.0 * T::EPSILON_F64);
-                    check("premerlani", T::K.premerlani, p_premerlani::<T>(w, e, d))?;
+                    check("premerlani", budget::<T>(Budget::Premerlani), p_premerlani::<T>(w, e, d))?;
                 }
                 #[test]
                 fn euler_round_trip(e in angles()) {
-                    check("Euler round trip", T::K.euler_rt, p_euler_rt::<T>(e))?;
+                    check("Euler round trip", budget::<T>(Budget::EulerRoundTrip), p_euler_rt::<T>(e))?;
                 }
                 #[test]
                 fn dcm_round_trips_any_pitch(e in angles()) {
-                    check("DCM round trip", T::K.dcm_rt, p_dcm_rt::<T>(e))?;
+                    check("DCM round trip", budget::<T>(Budget::DcmRoundTrip), p_dcm_rt::<T>(e))?;
                 }
                 #[test]
                 fn angle_between_symmetric_exact(w in rate(), dt in dt(), e in angles()) {
-                    check("rotation_angle_between", T::K.angle, p_angle::<T>(w, dt, e))?;
+                    check("rotation_angle_between", budget::<T>(Budget::AngleBetween), p_angle::<T>(w, dt, e))?;
                 }
                 #[test]
                 fn angle_between_any_matrix(a in mat(), b in mat()) {
@@ -392,7 +318,7 @@ macro_rules! so3_props {
                 #[test]
                 fn from_dcm_never_nan(m in any_f64_mat()) {
                     let m = Matrix3::from_iterator(m.iter().map(|x| T::from_f64(*x)));
-                    check("from_dcm any", T::K.quat, p_from_any::<T>(m))?;
+                    check("from_dcm any", budget::<T>(Budget::Quaternion), p_from_any::<T>(m))?;
                 }
             }
         }
@@ -408,7 +334,7 @@ macro_rules! raw_from_dcm {
             #[test]
             fn $name(m in prop::array::uniform9(any::<$bits>())) {
                 let m = Matrix3::from_iterator(m.iter().map(|b| <$t>::from_bits(*b)));
-                check("from_dcm raw", <$t as Bounds>::K.quat, p_from_any::<$t>(m))?;
+                check("from_dcm raw", budget::<$t>(Budget::Quaternion), p_from_any::<$t>(m))?;
             }
         }
     )*};
@@ -435,7 +361,7 @@ fn r13_beyond_one() {
 // ---------------------------------------------------------------------------------------------
 // Measurement (opt-in): the largest value of each property over many draws, in units of ε.
 
-fn measure_type<T: Bounds>() {
+fn measure_type<T: Real>() {
     use proptest::strategy::ValueTree;
     use proptest::test_runner::TestRunner;
     let n = std::env::var("SO3_MEASURE_N")
@@ -524,7 +450,7 @@ fn measure_type<T: Bounds>() {
     );
 }
 
-/// Prints the measured maxima behind [`K`]: `cargo test --test prop_so3 -- --ignored
+/// Prints the measured maxima behind the budgets: `cargo test --test so3 -- --ignored
 /// --nocapture measure` (`SO3_MEASURE_N` draws per property, default 50 000).
 #[test]
 #[ignore]
@@ -555,12 +481,12 @@ fn orthogonalize_ill_conditioned() {
             let d = Matrix3::from_diagonal(&Vector3::new(T::one(), T::one(), T::from_f64(s)));
             let r =
                 orthogonalize(&(r0 * d)).unwrap_or_else(|e| panic!("{} s = {s:e}: {e}", T::NAME));
-            let (rf, r0f) = (mf(&r), mf(&r0));
+            let (rf, r0f) = (matrix_f64(&r), matrix_f64(&r0));
             assert!(
-                orth(&rf) < tol && det_err(&rf) < tol,
+                orthonormality_f64(&rf) < tol && det_err(&rf) < tol,
                 "{} s = {s:e}: {}",
                 T::NAME,
-                orth(&rf)
+                orthonormality_f64(&rf)
             );
             assert!(
                 angle(&rf, &r0f) < tol,

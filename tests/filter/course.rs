@@ -3,14 +3,14 @@
 //! in f64 (to the README's 1e-9° tolerance) and in f32, I8F24, I16F48 and I16F16 (within measured,
 //! asserted bounds; see `FIXED_BOUNDS` below for the reasoning).
 
-mod common_course;
-
+use crate::support::budget::{budget, Budget};
+use crate::support::recording::*;
+use crate::support::tolerance::{mean_std, vec3, wrap_deg};
 use attitude::filter::{ComplementaryFilter, Config};
 use attitude::integrate::Exponential;
 use attitude::scalar::{I16F16, I16F48, I8F24};
 use attitude::so3::{orthonormality_error, rotation_angle_between, Matrix3};
 use attitude::Real;
-use common_course::*;
 
 /// What the filter holds before each update (the course's indexing), in f64.
 struct Run {
@@ -100,7 +100,7 @@ const FINAL_BIAS_DPS: [f64; 3] = [4.6320, 2.7358, 2.2503];
 
 #[test]
 fn course_preset_f64_reproduces_file_e() {
-    let e = Table::load("E_closedloop_noisy.csv");
+    let e = Table::course("E_closedloop_noisy.csv");
     let truth = course_trajectory("C_trajectory_noise1.csv");
     let run = run_course::<f64>();
     assert_eq!(run.euler_deg.len(), e.rows.len());
@@ -200,7 +200,7 @@ impl Bounds {
 }
 
 fn check_type<T: Real>(b: &Bounds) {
-    let e = Table::load("E_closedloop_noisy.csv");
+    let e = Table::course("E_closedloop_noisy.csv");
     let truth = course_trajectory("C_trajectory_noise1.csv");
     let reference = run_course::<f64>();
     let run = run_course::<T>();
@@ -332,11 +332,8 @@ fn orthonormality_over_long_run<T: Real>(renorm: bool) -> f64 {
     worst / T::EPSILON_F64
 }
 
-/// Measured: f32 6.9 ε with, 533 ε without; I8F24 21 LSB with, 20 497 LSB without (≈ 0.6 LSB
-/// per update: fixed-point rounding of the matrix product is biased). Bound with
-/// renormalisation: the growth between two renormalisations (8 updates × ~0.2 ε or ~0.6 LSB)
-/// plus the rounding of the renormalisation itself (a few ε), times ~2–3: 16 ε (f32), 64 LSB
-/// (I8F24).
+/// Renormalising every 8 updates keeps the DCM orthonormal within its budget
+/// (`Budget::RenormalisedOrthonormality`), and without it the error grows several times larger.
 #[test]
 fn renormalisation_bounds_orthonormality() {
     for (name, with, without, bound) in [
@@ -344,13 +341,13 @@ fn renormalisation_bounds_orthonormality() {
             "f32",
             orthonormality_over_long_run::<f32>(true),
             orthonormality_over_long_run::<f32>(false),
-            16.0,
+            budget::<f32>(Budget::RenormalisedOrthonormality),
         ),
         (
             "I8F24",
             orthonormality_over_long_run::<I8F24>(true),
             orthonormality_over_long_run::<I8F24>(false),
-            64.0,
+            budget::<I8F24>(Budget::RenormalisedOrthonormality),
         ),
     ] {
         println!("{name}: max orthonormality error over 33300 updates: {with:.1} ε with renormalisation every 8, {without:.1} ε without");

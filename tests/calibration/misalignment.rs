@@ -6,6 +6,9 @@
 //! … iterations) and its converged estimate; invariance to the declination; the Gauss–Newton
 //! solver agreeing with the iterated one.
 
+use crate::support::budget::{budget, Budget};
+use crate::support::recording::Table;
+use crate::support::tolerance::matrix_f64;
 use attitude::calibration::misalignment::{
     dip_residual_rms, references_from_dip, solve_gauss_newton, solve_iterated, Misalignment,
     MisalignmentConfig,
@@ -16,16 +19,6 @@ use attitude::so3::{
     Vector3,
 };
 use attitude::{Error, Real};
-
-fn read_csv(name: &str) -> Vec<Vec<f64>> {
-    let path = format!("{}/tests/data/course/{}", env!("CARGO_MANIFEST_DIR"), name);
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    text.lines()
-        .skip(1)
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split(',').map(|x| x.trim().parse().unwrap()).collect())
-        .collect()
-}
 
 /// A 3×3 matrix from 9 column-major values (MATLAB `M(:)`).
 fn col_major(v: &[f64]) -> Matrix3<f64> {
@@ -42,7 +35,7 @@ struct GData {
 }
 
 fn g_data(sigma: &str) -> GData {
-    let rows = read_csv(&format!("G_misalignment_data_sigma{sigma}.csv"));
+    let rows = Table::course(&format!("G_misalignment_data_sigma{sigma}.csv")).rows;
     let pb = rows
         .iter()
         .map(|r| Vector3::new(r[0], r[1], r[2]))
@@ -51,7 +44,7 @@ fn g_data(sigma: &str) -> GData {
         .iter()
         .map(|r| Vector3::new(r[3], r[4], r[5]))
         .collect();
-    let res = read_csv("G_misalignment_result.csv");
+    let res = Table::course("G_misalignment_result.csv").rows;
     let s: f64 = sigma.parse().unwrap();
     let row = res.iter().find(|r| r[0] == s).unwrap();
     GData {
@@ -68,8 +61,9 @@ fn convert<T: Real>(v: &[Vector3<f64>]) -> Vec<Vector3<T>> {
     v.iter().map(|x| x.map(T::from_f64)).collect()
 }
 
-fn to_f64<T: Real>(m: &Matrix3<T>) -> Matrix3<f64> {
-    m.map(|x| x.to_f64())
+/// The bound on `‖R − R₆₄‖_F` for a solver run in `T` (`tests/support/budget.rs`).
+fn against_f64<T: Real>() -> f64 {
+    budget::<T>(Budget::MisalignmentAgainstF64) * T::EPSILON_F64
 }
 
 /// The signature shared by both misalignment solvers.
@@ -104,7 +98,7 @@ fn run<T: Real>(g: &GData, max_iterations: usize, solver: Solver<T>) -> Misalign
 #[test]
 fn g_sigma0_convergence_profile_f64() {
     let g = g_data("0");
-    let conv = read_csv("G_misalignment_convergence.csv");
+    let conv = Table::course("G_misalignment_convergence.csv").rows;
     for row in conv.iter().filter(|r| r[0] == 0.0) {
         let limit = row[1] as usize;
         let m = run::<f64>(&g, limit, solve_iterated);
@@ -137,7 +131,7 @@ fn g_sigma0_convergence_profile_f64() {
 #[test]
 fn g_sigma001_result_f64() {
     let g = g_data("0.01");
-    let conv = read_csv("G_misalignment_convergence.csv");
+    let conv = Table::course("G_misalignment_convergence.csv").rows;
     for row in conv.iter().filter(|r| r[0] == 0.01) {
         let limit = row[1] as usize;
         let m = run::<f64>(&g, limit, solve_iterated);
@@ -187,27 +181,27 @@ fn g_reduced_precision() {
         let m32 = run::<f32>(&g, 1000, solve_iterated);
         let mfx = run::<I8F24>(&g, 1000, solve_iterated);
         let m48 = run::<I16F48>(&g, 1000, solve_iterated);
-        for (name, r, it, conv, eps) in [
+        for (name, r, it, conv, bound) in [
             (
                 "I16F48",
-                to_f64(&m48.r_mis),
+                matrix_f64(&m48.r_mis),
                 m48.iterations,
                 m48.converged,
-                I16F48::EPSILON_F64,
+                against_f64::<I16F48>(),
             ),
             (
                 "f32",
-                to_f64(&m32.r_mis),
+                matrix_f64(&m32.r_mis),
                 m32.iterations,
                 m32.converged,
-                f32::EPSILON_F64,
+                against_f64::<f32>(),
             ),
             (
                 "I8F24",
-                to_f64(&mfx.r_mis),
+                matrix_f64(&mfx.r_mis),
                 mfx.iterations,
                 mfx.converged,
-                I8F24::EPSILON_F64,
+                against_f64::<I8F24>(),
             ),
         ] {
             let d64 = frobenius_norm(&(r - r64));
@@ -217,7 +211,7 @@ fn g_reduced_precision() {
                 orthonormality_error(&r),
                 determinant(&r) - 1.0
             );
-            assert!(d64 <= 300.0 * eps, "{name}: {d64}");
+            assert!(d64 <= bound, "{name}: {d64} > {bound}");
             assert!(determinant(&r) > 0.0);
         }
         // Gauss–Newton in reduced precision: converges in a few steps to its f64 answer; same
@@ -226,9 +220,9 @@ fn g_reduced_precision() {
         let g32 = run::<f32>(&g, 100, solve_gauss_newton);
         let gfx = run::<I8F24>(&g, 100, solve_gauss_newton);
         assert!(g32.converged && gfx.converged && g32.iterations < 10 && gfx.iterations < 10);
-        for (name, m, eps) in [
-            ("f32", to_f64(&g32.r_mis), f32::EPSILON_F64),
-            ("I8F24", to_f64(&gfx.r_mis), I8F24::EPSILON_F64),
+        for (name, m, bound) in [
+            ("f32", matrix_f64(&g32.r_mis), against_f64::<f32>()),
+            ("I8F24", matrix_f64(&gfx.r_mis), against_f64::<I8F24>()),
         ] {
             let d = frobenius_norm(&(m - gn64));
             println!(
@@ -237,7 +231,7 @@ fn g_reduced_precision() {
                 gfx.iterations,
                 orthonormality_error(&m)
             );
-            assert!(d <= 300.0 * eps, "GN {name}: {d}");
+            assert!(d <= bound, "GN {name}: {d} > {bound}");
         }
     }
 }
@@ -263,15 +257,16 @@ fn many_samples_fixed_point() {
     let m = solve_iterated(&pb, &sb, &p, &s, &cfg).unwrap();
     let gn = solve_gauss_newton(&pb, &sb, &p, &s, &cfg).unwrap();
     let (d, dgn) = (
-        frobenius_norm(&(to_f64(&m.r_mis) - r64)),
-        frobenius_norm(&(to_f64(&gn.r_mis) - run::<f64>(&g, 100, solve_gauss_newton).r_mis)),
+        frobenius_norm(&(matrix_f64(&m.r_mis) - r64)),
+        frobenius_norm(&(matrix_f64(&gn.r_mis) - run::<f64>(&g, 100, solve_gauss_newton).r_mis)),
     );
     println!(
         "I8F24, 1000 samples: iterated {d:.2e} ({} it), GN {dgn:.2e}; residual {:.4e} (f64 7.4147e-3)",
         m.iterations,
         m.residual.to_f64()
     );
-    assert!(d <= 300.0 * I8F24::EPSILON_F64 && dgn <= 300.0 * I8F24::EPSILON_F64);
+    let bound = against_f64::<I8F24>();
+    assert!(d <= bound && dgn <= bound, "{d} {dgn} > {bound}");
     assert!((m.residual.to_f64() - 7.4147e-3).abs() < 1e-5);
 }
 
@@ -494,7 +489,7 @@ fn gauss_newton_on_two_attitudes_is_a_rotation_or_an_error() {
             let (p, s) = (p_ref.map(T::from_f64), s_ref.map(T::from_f64));
             match solve_gauss_newton(&pb, &sb, &p, &s, &MisalignmentConfig::default()) {
                 Ok(m) => {
-                    let r = to_f64(&m.r_mis);
+                    let r = matrix_f64(&m.r_mis);
                     let o = orthonormality_error(&r);
                     assert!(
                         o <= 1e-3 + 1024.0 * T::EPSILON_F64 && determinant(&r) > 0.0,

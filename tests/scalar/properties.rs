@@ -4,7 +4,7 @@
 //! I8F24, I16F16, I4F28 (`Fx32`) and I16F48, I32F32 (`Fx64`).
 //!
 //! The test profile has overflow checks on (`[profile.test]` in Cargo.toml), so "no panic" is
-//! checked by every case. The oracles live in `tests/prop_common/mod.rs` (shared with the fuzz
+//! checked by every case. The oracles live in `tests/scalar/oracles.rs` (shared with the fuzz
 //! target `fixed_kernels`):
 //! * arithmetic, `sqrt`, `hypot`, `hypot3`, `from_f64`, `dot3_add` (to ½ LSB + 9·2^-2F, its
 //!   documented single rounding): the exact result in `i128`, rounded to
@@ -18,10 +18,8 @@
 //! for `from_f64` is any bit pattern (NaN, ±∞, subnormals) or a value near the format's range.
 //! `PROPTEST_CASES` overrides the number of cases (default 16 384 per format here).
 
-mod prop_common;
-
+use crate::oracles::{check_all, Raw};
 use attitude::scalar::{I16F16, I16F48, I32F32, I4F28, I8F24};
-use prop_common::{check_all, Raw};
 use proptest::prelude::*;
 
 /// A raw pattern: log-spread magnitudes or an edge value (wrapped to the format by `Raw::wrap`).

@@ -188,7 +188,7 @@ fn reciprocal_sweep() {
 }
 
 /// Every normalised divisor (2³¹ values; about a minute in release mode):
-/// `cargo test --release --test prop_wide -- --ignored`.
+/// `cargo test --release --test scalar -- --ignored wide::`.
 #[test]
 #[ignore]
 fn reciprocal_exhaustive() {

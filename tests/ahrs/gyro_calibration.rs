@@ -9,6 +9,7 @@
 // 3 × 3 matrices indexed by row and column together
 #![allow(clippy::needless_range_loop)]
 
+use crate::support::quaternion::{exponential, multiply, rotate_inverse};
 use attitude::ahrs::gyro_calibration::GyroCalibrationState;
 use attitude::ahrs::mag_calibration::Calibration;
 use attitude::ahrs::{Ahrs, AhrsConfig};
@@ -17,29 +18,6 @@ use attitude::Real;
 
 const G: f64 = 9.81;
 const RATE: f64 = 200.0;
-
-fn qmul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
-}
-fn rot_inv(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
-    let c = [q[0], -q[1], -q[2], -q[3]];
-    let p = qmul(qmul(c, [0.0, v[0], v[1], v[2]]), q);
-    [p[1], p[2], p[3]]
-}
-fn exp(w: [f64; 3], dt: f64) -> [f64; 4] {
-    let n = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
-    let a = n * dt / 2.0;
-    if n == 0.0 {
-        return [1.0, 0.0, 0.0, 0.0];
-    }
-    let s = a.sin() / n;
-    [a.cos(), w[0] * s, w[1] * s, w[2] * s]
-}
 
 /// One synthetic sample: (gyroscope, accelerometer) readings.
 type Reading = ([f64; 3], [f64; 3]);
@@ -69,13 +47,13 @@ fn simulate(
             [0.0; 3]
         };
         let e = extra(t);
-        let f_b = rot_inv(q, [e[0], e[1], e[2] - G]);
+        let f_b = rotate_inverse(q, [e[0], e[1], e[2] - G]);
         let mut g = [0.0; 3];
         for i in 0..3 {
             g[i] = w_b[i] + s[i][0] * w_b[0] + s[i][1] * w_b[1] + s[i][2] * w_b[2];
         }
         out.push((g, f_b));
-        q = qmul(q, exp(w_b, dt));
+        q = multiply(q, exponential(w_b, dt));
     }
     out
 }

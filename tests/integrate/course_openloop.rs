@@ -2,23 +2,14 @@
 //! Euler's exact orthonormality growth, the course's reference outputs (files A, B, C, D, I in
 //! `tests/data/course`, see its README), Euler-angle round trips and gimbal lock.
 
+use crate::support::recording::Table;
+use crate::support::tolerance::wrap_deg;
 use attitude::integrate::{
     Exponential, ForwardEuler, Integrator, Propagator, RenormMethod, RenormPolicy,
 };
 use attitude::sim::CourseTrajectory;
 use attitude::so3::*;
 use std::f64::consts::PI;
-
-/// Reads a CSV with one header line into rows of f64.
-fn csv(name: &str) -> Vec<Vec<f64>> {
-    let path = format!("{}/tests/data/course/{name}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    text.lines()
-        .skip(1)
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
-        .collect()
-}
 
 /// Column-major 9 values (MATLAB `M(:)`) to a matrix.
 fn colmajor(v: &[f64]) -> Matrix3<f64> {
@@ -62,11 +53,6 @@ fn expm_taylor(m: &Matrix3<f64>) -> Matrix3<f64> {
 
 fn frob(m: &Matrix3<f64>) -> f64 {
     m.iter().map(|x| x * x).sum::<f64>().sqrt()
-}
-
-/// Wrap degrees into [−180, 180) like the course files.
-fn wrap_deg(d: f64) -> f64 {
-    (d + 180.0).rem_euclid(360.0) - 180.0
 }
 
 #[test]
@@ -156,7 +142,7 @@ fn course_rexp(w: &Vector3<f64>, dt: f64) -> Matrix3<f64> {
 #[test]
 fn file_a_rexp_accuracy() {
     let axis = Vector3::new(1.0, 2.0, 3.0) / 14f64.sqrt();
-    let rows = csv("A_rexp_accuracy.csv");
+    let rows = Table::course("A_rexp_accuracy.csv").rows;
     assert_eq!(rows.len(), 36);
     for row in rows {
         let (dt, wn, err_ref, series) = (row[0], row[1], row[3], row[5]);
@@ -189,7 +175,7 @@ fn file_b_forward_euler_closed_form_and_exponential() {
     let theta = w.dot(&w).sqrt() * dt;
     let closed = |k: f64| 2f64.sqrt() * ((1.0 + theta * theta).powf(k) - 1.0);
     assert!((closed(30000.0) - 234.55699497).abs() <= 1e-6 * 234.55699497 * 1e-2);
-    let rows = csv("B_openloop_constant_rate.csv");
+    let rows = Table::course("B_openloop_constant_rate.csv").rows;
     let (mut rf, mut re) = (Matrix3::identity(), Matrix3::identity());
     let inc = rexp(&w, dt);
     let mut k = 0usize;
@@ -222,13 +208,13 @@ fn file_b_forward_euler_closed_form_and_exponential() {
 }
 
 fn meta_r0() -> Matrix3<f64> {
-    let m = &csv("C_trajectory_noise0_meta.csv")[0];
+    let m = &Table::course("C_trajectory_noise0_meta.csv").rows[0];
     colmajor(&m[5..14])
 }
 
 #[test]
 fn file_c_simulator_reproduces_the_noise_free_course_trajectory() {
-    let rows = csv("C_trajectory_noise0.csv");
+    let rows = Table::course("C_trajectory_noise0.csv").rows;
     let traj = CourseTrajectory::new(0, false).with_r0(meta_r0());
     assert_eq!(traj.len(), rows.len());
     let (mut e_vec, mut e_ang) = (0f64, 0f64);
@@ -258,8 +244,8 @@ fn file_c_simulator_reproduces_the_noise_free_course_trajectory() {
 
 #[test]
 fn file_d_open_loop_exponential_on_noise_free_counts() {
-    let c = csv("C_trajectory_noise0.csv");
-    let d = csv("D_openloop_noisefree_exp.csv");
+    let c = Table::course("C_trajectory_noise0.csv").rows;
+    let d = Table::course("D_openloop_noisefree_exp.csv").rows;
     let k = PI / 180.0 / 131.068;
     let mut p = Propagator::new(meta_r0(), Exponential, RenormPolicy::never());
     let mut fwd = Propagator::new(meta_r0(), ForwardEuler, RenormPolicy::never());
@@ -290,7 +276,7 @@ fn file_d_open_loop_exponential_on_noise_free_counts() {
 fn file_i_one_million_exponential_steps() {
     let w = Vector3::new(10.0, -20.0, 30.0) * (PI / 180.0);
     let inc = rexp(&w, 0.02);
-    let rows = csv("I_longrun_rexp_1e6.csv");
+    let rows = Table::course("I_longrun_rexp_1e6.csv").rows;
     let mut r = Matrix3::identity();
     let mut rn = Matrix3::identity();
     let renorm = RenormPolicy::every(1, RenormMethod::Orthogonal);

@@ -1,13 +1,13 @@
 //! TRIAD against the course's file F (magnetometer anchor, noisy data), exactness on the
 //! noise-free trajectory, anchor matching, and degenerate input.
 
-mod common_course;
-
+use crate::support::budget::{within, Budget};
+use crate::support::recording::*;
+use crate::support::tolerance::{in_epsilons, mean_std, vec3, wrap_deg};
 use attitude::scalar::{I16F48, I8F24};
 use attitude::so3::{frobenius_norm, normalize, Euler, Matrix3, Vector3};
 use attitude::wahba::{triad, Anchor, VectorPair};
 use attitude::{Error, Real};
-use common_course::*;
 
 fn he_unit() -> [f64; 3] {
     let n = (HE_NT[0] * HE_NT[0] + HE_NT[1] * HE_NT[1] + HE_NT[2] * HE_NT[2]).sqrt();
@@ -27,7 +27,7 @@ fn course_triad<T: Real>(s: &CourseSample, anchor: Anchor) -> Result<Matrix3<T>,
 #[test]
 fn file_f_reproduced_with_magnetometer_anchor() {
     let data = course_trajectory("C_trajectory_noise1.csv");
-    let f = Table::load("F_triad_noisy_euler_err.csv");
+    let f = Table::course("F_triad_noisy_euler_err.csv");
     assert_eq!(f.rows.len(), data.len());
     let mut max = 0.0f64;
     let mut errs = [Vec::new(), Vec::new(), Vec::new()];
@@ -97,12 +97,11 @@ fn noise_free_triad_is_exact_and_matches_its_anchor() {
     // The true DCM comes from the logged Euler angles (%.17g, within 1.1e-12 deg = 2e-14 rad of
     // the generator): the bound 1e-13 of the issue holds with that reference.
     assert!(max_err <= 1e-13, "{max_err}");
-    // R r₁ = t1 (s1·r₁) + t2 (s2·r₁) + t3 (s3·r₁) with s1 = r̂₁: 2–3 roundings of 1 ulp.
-    assert!(max_anchor <= 2.0 * f64::EPSILON, "{max_anchor}");
+    within::<f64>(Budget::TriadCourseAnchor, in_epsilons::<f64>(max_anchor)).unwrap();
 }
 
 /// The anchor is matched to rounding in other scalar types too, and the result is a rotation.
-fn anchor_exact<T: Real>(ulps: f64) {
+fn anchor_exact<T: Real>() {
     let data = course_trajectory("C_trajectory_noise1.csv");
     let h = vec3::<T>(he_unit());
     let mut worst = 0.0f64;
@@ -117,17 +116,14 @@ fn anchor_exact<T: Real>(ulps: f64) {
         T::NAME,
         worst / T::EPSILON_F64
     );
-    assert!(worst <= ulps * T::EPSILON_F64, "{}: {worst}", T::NAME);
+    within::<T>(Budget::TriadCourseAnchor, in_epsilons::<T>(worst)).unwrap();
 }
 
 #[test]
 fn anchor_matched_in_f32_and_fixed_point() {
-    // f32: a few roundings of ε (relative); fixed point: each of the 9 products and the sums
-    // round by ≤ ½ LSB, plus the normalisation (isqrt, 1 LSB) of each triad vector. Measured:
-    // 1 ulp (f32), 2 LSB (I8F24, I16F48).
-    anchor_exact::<f32>(3.0);
-    anchor_exact::<I8F24>(4.0);
-    anchor_exact::<I16F48>(4.0);
+    anchor_exact::<f32>();
+    anchor_exact::<I8F24>();
+    anchor_exact::<I16F48>();
 }
 
 #[test]

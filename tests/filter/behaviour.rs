@@ -2,14 +2,14 @@
 //! response of the course gains, bad input in every scalar type, the physical defaults
 //! (specific-force accelerometer, TRIAD start, dip from the data) and the misalignment correction.
 
-mod common_course;
-
+use crate::support::budget::{budget, Budget};
+use crate::support::recording::*;
+use crate::support::tolerance::vec3;
 use attitude::filter::{ComplementaryFilter, Config};
 use attitude::integrate::Exponential;
 use attitude::scalar::{I16F48, I8F24};
 use attitude::so3::{normalize, rexp, rotation_angle_between, Euler, Matrix3, Vector3};
 use attitude::{Error, Real};
-use common_course::*;
 
 type Filter<T> = ComplementaryFilter<T, Exponential>;
 
@@ -56,16 +56,35 @@ fn feedback_orthogonality<T: Real>(acc_only: bool) -> f64 {
     worst / T::EPSILON_F64
 }
 
-/// e = û × (R v) is orthogonal to û by construction; in floating point the dot product of a
-/// cross product with one of its factors is a few roundings of the product's magnitude (≤ 1).
-/// Measured: 0.26 ε (f64, f32), 1.4 ε (I8F24), 1.3 ε (I16F48); bound 4 ε.
+fn orthogonality_budget<T: Real>() -> f64 {
+    budget::<T>(Budget::FeedbackOrthogonality)
+}
+
+/// e = û × (R v) is orthogonal to û by construction (the bound and its reason:
+/// `Budget::FeedbackOrthogonality`).
 #[test]
 fn accelerometer_only_feedback_is_orthogonal_to_the_accelerometer() {
     for (name, eps_units, bound) in [
-        ("f64", feedback_orthogonality::<f64>(true), 4.0),
-        ("f32", feedback_orthogonality::<f32>(true), 4.0),
-        ("I8F24", feedback_orthogonality::<I8F24>(true), 4.0),
-        ("I16F48", feedback_orthogonality::<I16F48>(true), 4.0),
+        (
+            "f64",
+            feedback_orthogonality::<f64>(true),
+            orthogonality_budget::<f64>(),
+        ),
+        (
+            "f32",
+            feedback_orthogonality::<f32>(true),
+            orthogonality_budget::<f32>(),
+        ),
+        (
+            "I8F24",
+            feedback_orthogonality::<I8F24>(true),
+            orthogonality_budget::<I8F24>(),
+        ),
+        (
+            "I16F48",
+            feedback_orthogonality::<I16F48>(true),
+            orthogonality_budget::<I16F48>(),
+        ),
     ] {
         println!("acc-only: max |â·w_a| = {eps_units:.2} ε ({name})");
         assert!(eps_units <= bound, "{name}: {eps_units} ε");
@@ -75,10 +94,26 @@ fn accelerometer_only_feedback_is_orthogonal_to_the_accelerometer() {
 #[test]
 fn magnetometer_only_feedback_is_orthogonal_to_the_magnetometer() {
     for (name, eps_units, bound) in [
-        ("f64", feedback_orthogonality::<f64>(false), 4.0),
-        ("f32", feedback_orthogonality::<f32>(false), 4.0),
-        ("I8F24", feedback_orthogonality::<I8F24>(false), 4.0),
-        ("I16F48", feedback_orthogonality::<I16F48>(false), 4.0),
+        (
+            "f64",
+            feedback_orthogonality::<f64>(false),
+            orthogonality_budget::<f64>(),
+        ),
+        (
+            "f32",
+            feedback_orthogonality::<f32>(false),
+            orthogonality_budget::<f32>(),
+        ),
+        (
+            "I8F24",
+            feedback_orthogonality::<I8F24>(false),
+            orthogonality_budget::<I8F24>(),
+        ),
+        (
+            "I16F48",
+            feedback_orthogonality::<I16F48>(false),
+            orthogonality_budget::<I16F48>(),
+        ),
     ] {
         println!("mag-only: max |m̂·w_m| = {eps_units:.2} ε ({name})");
         assert!(eps_units <= bound, "{name}: {eps_units} ε");

@@ -5,6 +5,7 @@
 //! out below as a reference) is the limit of the weighted optimum as one weight dominates;
 //! degenerate inputs give the named errors.
 
+use crate::support::tolerance::matrix_f64;
 use attitude::scalar::{I16F48, I8F24};
 use attitude::so3::{
     determinant, frobenius_norm, normalize, orthonormality_error, rexp, Matrix3, Vector3,
@@ -15,10 +16,6 @@ use attitude::wahba::{
 };
 use attitude::{Error, Real};
 use proptest::prelude::*;
-
-fn to_f64<T: Real>(m: &Matrix3<T>) -> Matrix3<f64> {
-    m.map(|x| x.to_f64())
-}
 
 fn pairs_of<T: Real>(src: &[Vector3<f64>], r: &Matrix3<f64>, w: &[f64]) -> Vec<WeightedPair<T>> {
     src.iter()
@@ -81,8 +78,8 @@ fn exact_on_noise_free() {
 
 fn check_exact<T: Real>(src: &[Vector3<f64>], r: &Matrix3<f64>, w: &[f64], tol: f64) {
     let pairs = pairs_of::<T>(src, r, w);
-    let rs = to_f64(&solve_svd(&pairs).unwrap());
-    let rq = to_f64(&solve_q_method_dcm(&pairs).unwrap());
+    let rs = matrix_f64(&solve_svd(&pairs).unwrap());
+    let rq = matrix_f64(&solve_q_method_dcm(&pairs).unwrap());
     let (es, eq) = (frobenius_norm(&(rs - r)), frobenius_norm(&(rq - r)));
     println!(
         "{} n={}: svd {es:.2e} q-method {eq:.2e} det-1 {:.1e} {:.1e}",
@@ -258,8 +255,8 @@ fn many_pairs_fixed_point() {
         .collect();
     let w: Vec<f64> = (0..1000).map(|i| 1.0 + (i % 7) as f64).collect();
     let pairs = pairs_of::<I8F24>(&src, &r, &w);
-    let rs = to_f64(&solve_svd(&pairs).unwrap());
-    let rq = to_f64(&solve_q_method_dcm(&pairs).unwrap());
+    let rs = matrix_f64(&solve_svd(&pairs).unwrap());
+    let rq = matrix_f64(&solve_q_method_dcm(&pairs).unwrap());
     let (es, eq) = (frobenius_norm(&(rs - r)), frobenius_norm(&(rq - r)));
     println!("I8F24, 1000 pairs: svd {es:.2e} q-method {eq:.2e}");
     assert!(es <= 8e-6 && eq <= 8e-6);
@@ -328,7 +325,7 @@ proptest! {
         };
         fn check<T: Real>(pairs: &[WeightedPair<T>]) -> Result<(), TestCaseError> {
             for r in [solve_svd(pairs), solve_q_method_dcm(pairs)].into_iter().flatten() {
-                let r = to_f64(&r);
+                let r = matrix_f64(&r);
                 prop_assert!(orthonormality_error(&r) <= 1e-5, "{}", T::NAME);
                 prop_assert!(determinant(&r) > 0.0);
             }

@@ -6,32 +6,12 @@
 //! series or for the type, magnetometer readings that come and go, blocks longer than the
 //! batch path's run, and float readings whose block sums overflow.
 
+use crate::support::recording::Broad;
 use attitude::ahrs::mag_calibration::Calibration;
 use attitude::ahrs::{Ahrs, AhrsConfig};
 use attitude::scalar::{I16F48, I8F24};
 use attitude::so3::Quaternion;
 use attitude::{BatchCounts, Estimator, Real, Sample};
-use std::io::{BufRead, BufReader};
-
-/// Trial 02's readings, `[gyr, acc, mag]` per row, and its step.
-fn trial02() -> (Vec<[f64; 9]>, f64) {
-    let path = format!(
-        "{}/tests/data/broad/02_undisturbed_slow_rotation_B.csv.gz",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let f = std::fs::File::open(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let rows = BufReader::new(flate2::read::GzDecoder::new(f))
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let v: Vec<f64> = l.unwrap().split(',').map(|x| x.parse().unwrap()).collect();
-            let mut r = [0.0; 9];
-            r.copy_from_slice(&v[1..10]);
-            r
-        })
-        .collect();
-    (rows, 0.0035)
-}
 
 /// One sample of the streams below, in `f64` (converted by `sample_from_f64`).
 #[derive(Clone, Copy)]
@@ -195,7 +175,8 @@ fn learning() -> AhrsConfig {
 }
 
 fn check_type<T: Real>() {
-    let (rows, dt) = trial02();
+    let trial = Broad::load("02_undisturbed_slow_rotation_B");
+    let (rows, dt) = (trial.imu, trial.dt);
     let slices = [1, 7, 100, 3, 1000, 31, 32, 33];
     let c = same::<T>(
         &AhrsConfig::default(),

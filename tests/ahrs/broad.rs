@@ -6,60 +6,21 @@
 //! within 0.01° of f32, I8F24 within 0.05° of f32, on every metric (the measured differences are
 //! below 0.002°: the filters differ only by rounding).
 
+use crate::support::budget::{budget, Budget};
+use crate::support::recording::Broad;
 use attitude::ahrs::{enu_from_ned, Ahrs, AhrsConfig};
 use attitude::broad::BroadAccumulator;
 use attitude::scalar::I8F24;
 use attitude::{Estimator, Real};
-use std::io::{BufRead, BufReader};
-
-struct Rec {
-    dt: f64,
-    imu: Vec<[f64; 9]>,
-    q: Vec<[f64; 4]>,
-    movement: Vec<bool>,
-}
-
-fn load(name: &str) -> Rec {
-    let path = format!(
-        "{}/tests/data/broad/{name}.csv.gz",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let f = std::fs::File::open(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let mut rec = Rec {
-        dt: 0.0035,
-        imu: vec![],
-        q: vec![],
-        movement: vec![],
-    };
-    for (i, l) in BufReader::new(flate2::read::GzDecoder::new(f))
-        .lines()
-        .enumerate()
-    {
-        let l = l.unwrap();
-        if i == 0 {
-            assert!(l.starts_with(
-                "t,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz,movement"
-            ));
-            continue;
-        }
-        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-        let mut imu = [0.0; 9];
-        imu.copy_from_slice(&v[1..10]);
-        rec.imu.push(imu);
-        rec.q.push([v[10], v[11], v[12], v[13]]);
-        rec.movement.push(v[14] == 1.0);
-    }
-    rec
-}
 
 /// `[9D total, 9D heading, 9D inclination, 6D inclination]` in degrees.
-fn score<T: Real>(rec: &Rec) -> [f64; 4] {
+fn score<T: Real>(rec: &Broad) -> [f64; 4] {
     score_counted::<T>(rec).0
 }
 
 /// [`score`] and the 9D run's count of accelerometer readings counted as absent; every sample
 /// must be accepted.
-fn score_counted<T: Real>(rec: &Rec) -> ([f64; 4], usize) {
+fn score_counted<T: Real>(rec: &Broad) -> ([f64; 4], usize) {
     let mut absent = 0;
     let c = |v: &[f64]| [v[0], v[1], v[2]];
     let mut f9 = Ahrs::<T>::new(&AhrsConfig::default()).unwrap();
@@ -88,7 +49,7 @@ fn score_counted<T: Real>(rec: &Rec) -> ([f64; 4], usize) {
 }
 
 fn check(name: &str, bound: [f64; 4]) {
-    let rec = load(name);
+    let rec = Broad::load(name);
     let s32 = score::<f32>(&rec);
     let s64 = score::<f64>(&rec);
     let sfx = score::<I8F24>(&rec);
@@ -103,13 +64,13 @@ fn check(name: &str, bound: [f64; 4]) {
             bound[k]
         );
         assert!(
-            (s64[k] - s32[k]).abs() <= 0.01,
+            (s64[k] - s32[k]).abs() <= budget::<f64>(Budget::BroadAgainstF32),
             "{name} metric {k}: f64 {} vs f32 {}",
             s64[k],
             s32[k]
         );
         assert!(
-            (sfx[k] - s32[k]).abs() <= 0.05,
+            (sfx[k] - s32[k]).abs() <= budget::<I8F24>(Budget::BroadAgainstF32),
             "{name} metric {k}: I8F24 {} vs f32 {}",
             sfx[k],
             s32[k]
@@ -150,7 +111,7 @@ fn trial_29_disturbed_stationary_magnet() {
 /// dropped or loses its accelerometer, and I8F24 stays within 0.05° of f32 on every metric.
 #[test]
 fn taps_of_16_g_keep_every_sample_in_fixed_point() {
-    let mut rec = load("16_undisturbed_fast_translation_B");
+    let mut rec = Broad::load("16_undisturbed_fast_translation_B");
     let moving: Vec<usize> = (0..rec.imu.len()).filter(|&i| rec.movement[i]).collect();
     for k in 0..11 {
         let i = moving[moving.len() * (2 * k + 1) / 22];
@@ -163,7 +124,7 @@ fn taps_of_16_g_keep_every_sample_in_fixed_point() {
     assert_eq!((absent32, absent_fx), (0, 0));
     for k in 0..4 {
         assert!(
-            (sfx[k] - s32[k]).abs() <= 0.05,
+            (sfx[k] - s32[k]).abs() <= budget::<I8F24>(Budget::BroadAgainstF32),
             "metric {k}: {sfx:?} vs {s32:?}"
         );
     }
@@ -176,7 +137,7 @@ fn taps_of_16_g_keep_every_sample_in_fixed_point() {
 /// refused.
 #[test]
 fn mounting_rotates_the_sensor_into_the_body() {
-    let rec = load("02_undisturbed_slow_rotation_B");
+    let rec = Broad::load("02_undisturbed_slow_rotation_B");
     let m = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]];
     let mut cfg = AhrsConfig::default();
     cfg.mounting = Some(m);

@@ -6,6 +6,7 @@
 //! (inclination / heading about NED's vertical) of `q_est ⊗ conj(q_true)`.
 //! Tolerances are stated per test (and per scalar type where the type matters).
 
+use crate::support::quaternion::{axis_angle, multiply, rotate, rotate_inverse};
 use attitude::ahrs::{Ahrs, AhrsConfig};
 use attitude::broad::broad_error;
 use attitude::scalar::I8F24;
@@ -14,37 +15,11 @@ use proptest::prelude::*;
 
 const G: f64 = 9.81;
 
-fn qmul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
-}
-fn rot(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
-    let p = qmul(
-        qmul(q, [0.0, v[0], v[1], v[2]]),
-        [q[0], -q[1], -q[2], -q[3]],
-    );
-    [p[1], p[2], p[3]]
-}
-fn rot_inv(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
-    rot([q[0], -q[1], -q[2], -q[3]], v)
-}
-fn axis_angle(axis: [f64; 3], angle: f64) -> [f64; 4] {
-    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
-    if n == 0.0 {
-        return [1.0, 0.0, 0.0, 0.0];
-    }
-    let (s, c) = (angle / 2.0).sin_cos();
-    [c, s * axis[0] / n, s * axis[1] / n, s * axis[2] / n]
-}
 fn euler(roll: f64, pitch: f64, yaw: f64) -> [f64; 4] {
     // body → NED for 3-2-1 angles: q = q_z(yaw) q_y(pitch) q_x(roll)
-    qmul(
+    multiply(
         axis_angle([0.0, 0.0, 1.0], yaw),
-        qmul(
+        multiply(
             axis_angle([0.0, 1.0, 0.0], pitch),
             axis_angle([1.0, 0.0, 0.0], roll),
         ),
@@ -87,15 +62,15 @@ fn simulate(
         let wm = w(t - dt / 2.0);
         if i > 0 {
             let th = (wm[0] * wm[0] + wm[1] * wm[1] + wm[2] * wm[2]).sqrt() * dt;
-            q = qmul(q, axis_angle(wm, th));
+            q = multiply(q, axis_angle(wm, th));
         }
         let an = a(t);
         let f = [an[0], an[1], an[2] - G];
         out.push(Sample {
             q,
             gyr: [wm[0] + b[0], wm[1] + b[1], wm[2] + b[2]],
-            acc: rot_inv(q, f),
-            mag: rot_inv(q, m(t)),
+            acc: rotate_inverse(q, f),
+            mag: rotate_inverse(q, m(t)),
         });
     }
     out
@@ -252,7 +227,7 @@ fn linear_acceleration<T: Real>() {
     let raw_max = s
         .iter()
         .map(|x| {
-            let up = rot(x.q, x.acc);
+            let up = rotate(x.q, x.acc);
             (up[0].hypot(up[1])).atan2(-up[2]).to_degrees()
         })
         .fold(0.0, f64::max);
@@ -663,7 +638,7 @@ fn zero_readings<T: Real>(tol: f64) {
             T::NAME
         );
     }
-    let expect = qmul(before, axis_angle([0.0, 0.0, 1.0], 1.0));
+    let expect = multiply(before, axis_angle([0.0, 0.0, 1.0], 1.0));
     let e = broad_error(q_of(&f, false), expect).total;
     assert!(
         e < tol,
@@ -673,7 +648,7 @@ fn zero_readings<T: Real>(tol: f64) {
     // back on the ground, turned by 1 rad: the readings of the new attitude, every second
     // magnetometer reading zero
     let q = q_of(&f, false);
-    let (a_s, m_s) = (rot_inv(q, acc), rot_inv(q, m_n));
+    let (a_s, m_s) = (rotate_inverse(q, acc), rotate_inverse(q, m_n));
     let mut flagged = false;
     for i in 0..20 {
         let m = if i % 2 == 0 { m_s } else { [0.0; 3] };
@@ -1089,7 +1064,7 @@ fn heading_gain<T: Real>(tol: f64) {
         let mut f = Ahrs::<T>::new(&cfg).unwrap();
         run(&mut f, &s, dt, true);
         // the heading error relative to the new north is the remainder of the step
-        let q_new = qmul(axis_angle([0.0, 0.0, 1.0], -phi.to_radians()), s[n - 1].q);
+        let q_new = multiply(axis_angle([0.0, 0.0, 1.0], -phi.to_radians()), s[n - 1].q);
         let left = broad_error(q_of(&f, false), q_new).heading.to_degrees() / phi;
         let sq = (cfg.mag_min_rate.powi(2) + rate.to_radians().powi(2)).sqrt()
             / (cfg.tau_mag * 2.0 * std::f64::consts::PI);
