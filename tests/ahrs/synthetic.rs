@@ -6,6 +6,7 @@
 //! (inclination / heading about NED's vertical) of `q_est ⊗ conj(q_true)`.
 //! Tolerances are stated per test (and per scalar type where the type matters).
 
+use crate::support::budget::{budget, Budget};
 use crate::support::quaternion::{axis_angle, multiply, rotate, rotate_inverse};
 use attitude::ahrs::{Ahrs, AhrsConfig};
 use attitude::broad::broad_error;
@@ -128,10 +129,9 @@ fn zero3(_: f64) -> [f64; 3] {
 }
 
 /// Fast initial convergence: the first sample already gives inclination and heading (running-mean
-/// gains start at 1). Tolerances: the sample's rounding through a few rotations and one square
-/// root: f64 1e-9°, f32 2e-4°, I8F24 2e-3° (24 fraction bits, and the first correction is a
-/// large rotation).
-fn first_sample_exact<T: Real>(tol: f64) {
+/// gains start at 1). Tolerances: `Budget::AhrsFirstSample`.
+fn first_sample_exact<T: Real>() {
+    let tol = budget::<T>(Budget::AhrsFirstSample);
     for (r, p, y) in [
         (30.0, -20.0, 100.0),
         (170.0, 10.0, -150.0),
@@ -160,9 +160,9 @@ fn first_sample_exact<T: Real>(tol: f64) {
 }
 #[test]
 fn first_sample_gives_inclination_and_heading() {
-    first_sample_exact::<f64>(1e-9);
-    first_sample_exact::<f32>(2e-4);
-    first_sample_exact::<I8F24>(2e-3);
+    first_sample_exact::<f64>();
+    first_sample_exact::<f32>();
+    first_sample_exact::<I8F24>();
 }
 
 /// Inclination never depends on the magnetometer: a 9D run fed a wildly varying "magnetometer"
@@ -719,8 +719,8 @@ fn invalid_config_rejected() {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
     /// Arbitrary streams (rates to ±30 rad/s, accelerations and fields to ±100 in their units,
-    /// steps 0.1 ms-0.1 s): every accepted update leaves a unit quaternion (|q|² within 1e-3 for
-    /// I8F24, 1e-5 for f32) and a valid state; every rejected one leaves it unchanged.
+    /// steps 0.1 ms-0.1 s): every accepted update leaves a unit quaternion (within
+    /// `Budget::AhrsUnitNorm`) and a valid state; every rejected one leaves it unchanged.
     #[test]
     fn state_never_invalid(
         stream in prop::collection::vec((prop::array::uniform3(-30.0f64..30.0),
@@ -728,7 +728,8 @@ proptest! {
             1e-4f64..0.1, any::<bool>()), 1..200)
     ) {
         type Stream = [([f64; 3], [f64; 3], [f64; 3], f64, bool)];
-        fn go<T: Real>(stream: &Stream, tol: f64) -> Result<(), TestCaseError> {
+        fn go<T: Real>(stream: &Stream) -> Result<(), TestCaseError> {
+            let tol = budget::<T>(Budget::AhrsUnitNorm);
             let mut f = new::<T>();
             for (g, a, m, dt, nine) in stream {
                 let before = format!("{f:?}");
@@ -749,9 +750,9 @@ proptest! {
             }
             Ok(())
         }
-        go::<f64>(&stream, 1e-9)?;
-        go::<f32>(&stream, 1e-5)?;
-        go::<I8F24>(&stream, 1e-3)?;
+        go::<f64>(&stream)?;
+        go::<f32>(&stream)?;
+        go::<I8F24>(&stream)?;
     }
 }
 

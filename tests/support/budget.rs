@@ -52,6 +52,10 @@ pub enum Budget {
     MisalignmentAgainstF64,
     /// `Ahrs` on a BROAD trial, every metric against the f32 run's (degrees).
     BroadAgainstF32,
+    /// `Ahrs`'s inclination and heading after its first sample, against the truth (degrees).
+    AhrsFirstSample,
+    /// `Ahrs`'s `| |q|² − 1 |` after any accepted update of an arbitrary stream.
+    AhrsUnitNorm,
 }
 
 /// One row: a budget per type (`None`: not checked in that type) and its reason.
@@ -188,6 +192,21 @@ const TABLE: &[Row] = &[
         [Some(0.01), None, Some(0.05), None],
         "the issue's cross-type targets (f64 within 0.01°, I8F24 within 0.05° of f32); the \
          filters differ only by rounding, measured below 0.002°",
+    ),
+    row(
+        Budget::AhrsFirstSample,
+        [Some(1e-9), Some(2e-4), Some(2e-3), None],
+        "the running-mean gains start at 1, so the first sample sets the orientation: its \
+         rounding through a few rotations and one square root; 24 fraction bits in I8F24, and \
+         the first correction is a large rotation",
+    ),
+    row(
+        Budget::AhrsUnitNorm,
+        [Some(1e-9), Some(1e-5), Some(1e-3), None],
+        "each sample's strapdown product carries the previous quaternion's Newton factor \
+         (3 − |q|²)/2, and each correction one Newton step, so the norm stays within a few \
+         roundings of 1; the bounds leave room for the large rotations (rates to 30 rad/s, \
+         steps to 0.1 s) of arbitrary streams",
     ),
 ];
 
