@@ -137,12 +137,13 @@ struct Core {
 }
 
 /// `dt` of a batch: a float or an `(N,)` array.
-enum DtArg<'py> {
+pub(crate) enum DtArg<'py> {
     Constant(f64),
     Each(PyReadonlyArrayDyn<'py, f64>),
 }
 
-fn dt_arg<'py>(dt: &Bound<'py, PyAny>, n: usize) -> PyResult<DtArg<'py>> {
+/// `dt` as a float or an `(N,)` array (ValueError naming `dt` otherwise).
+pub(crate) fn dt_arg<'py>(dt: &Bound<'py, PyAny>, n: usize) -> PyResult<DtArg<'py>> {
     if let Ok(x) = dt.extract::<f64>() {
         return Ok(DtArg::Constant(x));
     }

@@ -1,6 +1,7 @@
 //! Python ↔ Rust conversions: the error mapping, array validation (shape, dtype, length, each
 //! message naming the argument) and array outputs.
 
+use attitude::so3::{Matrix3, Vector3};
 use attitude::{Error, Real};
 use numpy::{
     PyArray1, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray,
@@ -161,6 +162,20 @@ pub fn mat3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[[f64; 3]; 3]> {
 pub fn to_t<T: Real>(v: &[f64]) -> Result<Vec<T>, Error> {
     v.iter()
         .map(|&x| T::try_from_f64(x).ok_or(Error::NonFinite))
+        .collect()
+}
+
+/// Three `f64` values as a vector of `T` (`NonFinite` as [`to_t`]).
+pub fn vector_in<T: Real>(v: &[f64]) -> Result<Vector3<T>, Error> {
+    let t = to_t::<T>(v)?;
+    Ok(Vector3::new(t[0], t[1], t[2]))
+}
+
+/// A matrix of `T` as 9 `f64` values, row-major.
+pub fn matrix_out<T: Real>(m: &Matrix3<T>) -> Vec<f64> {
+    (0..3)
+        .flat_map(|i| (0..3).map(move |j| (i, j)))
+        .map(|(i, j)| m[(i, j)].to_f64())
         .collect()
 }
 

@@ -1,35 +1,23 @@
-//! The module functions: `attitude.wahba`, `attitude.calibration`, `attitude.broad`,
-//! `attitude.study` and the top-level helpers.
+//! The module functions: `attitude.wahba`, `attitude.broad`, `attitude.study` and the
+//! top-level helpers (`attitude.calibration` is in [`crate::calibration`]).
 
 use crate::classes::parse_scalar;
-use crate::convert::{array, bool_array, data, err, float_array, rows, to_t, value_error, vec3};
+use crate::convert::{
+    array, bool_array, data, err, float_array, matrix_out, rows, to_t, value_error, vec3, vector_in,
+};
 use crate::estimator::{bench_engine_ahrs, bench_native_ahrs, NativeInput, ScalarKind};
 use crate::with_scalar;
 use attitude::broad::{broad_error, BroadAccumulator};
-use attitude::calibration::ellipsoid::calibrate_ellipsoid;
-use attitude::calibration::misalignment::{solve_gauss_newton, solve_iterated, MisalignmentConfig};
 use attitude::integrate::{Exponential, ForwardEuler, RenormMethod, RenormPolicy};
 use attitude::precision::{
     drift_table as drift_table_rs, DriftRow, RateInput, DEFAULT_CHECKPOINTS,
 };
-use attitude::so3::{Matrix3, Vector3};
+use attitude::so3::Vector3;
 use attitude::wahba::{self, Anchor, VectorPair, WeightedPair};
 use attitude::{Error, Real};
 use numpy::{PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-fn v3<T: Real>(v: &[f64]) -> Result<Vector3<T>, Error> {
-    let t = to_t::<T>(v)?;
-    Ok(Vector3::new(t[0], t[1], t[2]))
-}
-
-fn mat_out<T: Real>(m: &Matrix3<T>) -> Vec<f64> {
-    (0..3)
-        .flat_map(|i| (0..3).map(move |j| (i, j)))
-        .map(|(i, j)| m[(i, j)].to_f64())
-        .collect()
-}
 
 fn parse_anchor(s: &str) -> PyResult<Anchor> {
     match s {
@@ -68,9 +56,9 @@ pub fn triad<'py>(
     );
     let r = with_scalar!(s, T => {
         (|| -> Result<Vec<f64>, Error> {
-            let p1 = VectorPair::new(v3::<T>(&a)?, v3::<T>(&b)?);
-            let p2 = VectorPair::new(v3::<T>(&c)?, v3::<T>(&d)?);
-            Ok(mat_out(&wahba::triad(&p1, &p2, anchor)?))
+            let p1 = VectorPair::new(vector_in::<T>(&a)?, vector_in::<T>(&b)?);
+            let p2 = VectorPair::new(vector_in::<T>(&c)?, vector_in::<T>(&d)?);
+            Ok(matrix_out(&wahba::triad(&p1, &p2, anchor)?))
         })()
     })
     .map_err(err)?;
@@ -141,7 +129,7 @@ pub fn solve_svd<'py>(
     let s = parse_scalar(scalar)?;
     let (b, r, w) = wahba_inputs(body, reference, weights)?;
     let m = with_scalar!(s, T => {
-        pairs::<T>(&b, &r, &w).and_then(|p| wahba::solve_svd(&p)).map(|m| mat_out(&m))
+        pairs::<T>(&b, &r, &w).and_then(|p| wahba::solve_svd(&p)).map(|m| matrix_out(&m))
     })
     .map_err(err)?;
     array(py, m, &[3, 3])
@@ -168,102 +156,6 @@ pub fn solve_q_method<'py>(
     })
     .map_err(err)?;
     array(py, q, &[4])
-}
-
-/// Ellipsoid calibration (Dorveaux et al. 2009, the course's iterated least squares): finds A,
-/// B with |A x + B| close to 1 for the readings `points` (shape (N, 3), N >= 4, taken in a
-/// constant field while tumbling). Returns {"a": (3, 3), "b": (3,)}; apply as
-/// `points @ a.T + b`.
-#[pyfunction]
-#[pyo3(signature = (points, iterations=20, scalar="f64"))]
-pub fn ellipsoid<'py>(
-    py: Python<'py>,
-    points: &Bound<'py, PyAny>,
-    iterations: usize,
-    scalar: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let s = parse_scalar(scalar)?;
-    let (p, n) = rows(points, "points", 3, None, false)?;
-    let p = data(&p, "points")?;
-    let (a, b) = with_scalar!(s, T => {
-        (|| -> Result<(Vec<f64>, Vec<f64>), Error> {
-            let pts: Vec<Vector3<T>> = (0..n).map(|k| v3::<T>(&p[3 * k..3 * k + 3])).collect::<Result<_, _>>()?;
-            let c = calibrate_ellipsoid(&pts, iterations)?;
-            Ok((mat_out(&c.a), vec![c.b.x.to_f64(), c.b.y.to_f64(), c.b.z.to_f64()]))
-        })()
-    })
-    .map_err(err)?;
-    let d = PyDict::new(py);
-    d.set_item("a", array(py, a, &[3, 3])?)?;
-    d.set_item("b", array(py, b, &[3])?)?;
-    Ok(d)
-}
-
-/// The misalignment R_mis between a primary (accelerometer) and a secondary (magnetometer)
-/// sensor: measured secondary = R_mis @ true secondary; align a reading with `R_mis.T @ m`.
-///
-/// `primary`, `secondary`: simultaneous readings, shape (N, 3); `p_ref`, `s_ref`: the inertial
-/// reference directions (only their angle, the dip, matters). `method`: 'gauss_newton'
-/// (default, 4-8 iterations) or 'iterated' (the course's iterated Wahba solver).
-/// `tolerance`: default the type's (1e-15 in f64, 16 eps otherwise). Returns {"r_mis": (3, 3),
-/// "iterations", "converged", "last_step", "residual"}.
-#[pyfunction]
-#[pyo3(signature = (primary, secondary, p_ref, s_ref, method="gauss_newton", tolerance=None, max_iterations=1000, scalar="f64"))]
-#[allow(clippy::too_many_arguments)]
-pub fn misalignment<'py>(
-    py: Python<'py>,
-    primary: &Bound<'py, PyAny>,
-    secondary: &Bound<'py, PyAny>,
-    p_ref: &Bound<'py, PyAny>,
-    s_ref: &Bound<'py, PyAny>,
-    method: &str,
-    tolerance: Option<f64>,
-    max_iterations: usize,
-    scalar: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let s = parse_scalar(scalar)?;
-    let gn = match method {
-        "gauss_newton" => true,
-        "iterated" => false,
-        _ => {
-            return Err(value_error(
-                "method",
-                format!("expected 'gauss_newton' or 'iterated', got {method:?}"),
-            ))
-        }
-    };
-    let (p, n) = rows(primary, "primary", 3, None, false)?;
-    let (q, _) = rows(secondary, "secondary", 3, Some((n, "primary")), false)?;
-    let (pr, sr) = (vec3(p_ref, "p_ref")?, vec3(s_ref, "s_ref")?);
-    let (p, q) = (data(&p, "primary")?, data(&q, "secondary")?);
-    let r = with_scalar!(s, T => {
-        (|| -> Result<(Vec<f64>, usize, bool, f64, f64), Error> {
-            let conv = |v: &[f64]| -> Result<Vec<Vector3<T>>, Error> {
-                (0..n).map(|k| v3::<T>(&v[3 * k..3 * k + 3])).collect()
-            };
-            let (pp, qq) = (conv(p)?, conv(q)?);
-            let (a, b) = (v3::<T>(&pr)?, v3::<T>(&sr)?);
-            let mut cfg = MisalignmentConfig::<T>::default();
-            if let Some(t) = tolerance {
-                cfg.tolerance = T::try_from_f64(t).ok_or(Error::InvalidConfig)?;
-            }
-            cfg.max_iterations = max_iterations;
-            let m = if gn {
-                solve_gauss_newton(&pp, &qq, &a, &b, &cfg)?
-            } else {
-                solve_iterated(&pp, &qq, &a, &b, &cfg)?
-            };
-            Ok((mat_out(&m.r_mis), m.iterations, m.converged, m.last_step.to_f64(), m.residual.to_f64()))
-        })()
-    })
-    .map_err(err)?;
-    let d = PyDict::new(py);
-    d.set_item("r_mis", array(py, r.0, &[3, 3])?)?;
-    d.set_item("iterations", r.1)?;
-    d.set_item("converged", r.2)?;
-    d.set_item("last_step", r.3)?;
-    d.set_item("residual", r.4)?;
-    Ok(d)
 }
 
 fn quats(

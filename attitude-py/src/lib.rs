@@ -7,6 +7,7 @@
 //!   type.
 //! * [`classes`]: `attitude.Ahrs`, `attitude.ComplementaryFilter`.
 //! * [`functions`]: the module functions.
+//! * [`calibration`]: the functions of `attitude.calibration`.
 //! * [`convert`]: argument validation, the error mapping, array outputs.
 
 #![warn(missing_docs)]
@@ -14,6 +15,7 @@
 // library).
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod calibration;
 pub mod classes;
 pub mod convert;
 pub mod estimator;
@@ -55,10 +57,13 @@ fn _attitude(m: &Bound<'_, PyModule>) -> PyResult<()> {
     submodule(
         m,
         "calibration",
-        "Sensor calibration: ellipsoid fit and accelerometer-magnetometer misalignment.",
+        "Sensor calibration: ellipsoid fit, accelerometer-magnetometer misalignment, and the \
+         magnetometer's hard and soft iron (gyro-aided, or from its readings alone).",
         |s| {
-            s.add_function(wrap_pyfunction!(functions::ellipsoid, s)?)?;
-            s.add_function(wrap_pyfunction!(functions::misalignment, s)?)
+            s.add_function(wrap_pyfunction!(calibration::ellipsoid, s)?)?;
+            s.add_function(wrap_pyfunction!(calibration::misalignment, s)?)?;
+            s.add_function(wrap_pyfunction!(calibration::gyro_aided, s)?)?;
+            s.add_function(wrap_pyfunction!(calibration::field_norm, s)?)
         },
     )?;
     submodule(

@@ -1,10 +1,15 @@
 """attitude.wahba, attitude.calibration, attitude.broad and attitude.study."""
 
+import gzip
+import json
+import subprocess
+
 import numpy as np
 import pytest
 
 import attitude
 from attitude import broad, calibration, study, wahba
+from conftest import REPO, TRIAL, load_trial
 
 SCALARS = ["f64", "f32", "i8f24", "i16f48"]
 TOL = {"f64": 1e-13, "f32": 1e-5, "i8f24": 1e-5, "i16f48": 1e-12}
@@ -173,3 +178,124 @@ def test_type_stubs_ship_with_the_package():
     d = Path(attitude.__file__).parent
     for f in ("py.typed", "__init__.pyi", "wahba.pyi", "calibration.pyi", "broad.pyi", "study.pyi"):
         assert (d / f).is_file(), f
+
+
+def tumble(seconds=60.0, rate=100.0):
+    """A synthetic tumble: the body turns at ``w(t)`` (rad/s, body frame, every axis excited) in
+    a constant field ``B`` (inertial frame, |B| = 50). Returns (gyr, field in the body frame, dt)."""
+    dt = 1.0 / rate
+    n = int(seconds * rate)
+    t = np.arange(n) * dt
+    w = np.column_stack([1.2 * np.sin(0.9 * t), 0.9 * np.cos(0.6 * t), 0.7 * np.sin(1.3 * t + 0.4)])
+    b_inertial = 50.0 * np.array([np.cos(1.1), 0.0, np.sin(1.1)])
+    q = np.array([1.0, 0.0, 0.0, 0.0])  # body -> inertial
+    body = np.empty((n, 3))
+    for k in range(n):
+        w0, x, y, z = q
+        r = np.array(  # the rotation matrix of q (body -> inertial)
+            [
+                [1 - 2 * (y * y + z * z), 2 * (x * y - w0 * z), 2 * (x * z + w0 * y)],
+                [2 * (x * y + w0 * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w0 * x)],
+                [2 * (x * z - w0 * y), 2 * (y * z + w0 * x), 1 - 2 * (x * x + y * y)],
+            ]
+        )
+        body[k] = r.T @ b_inertial
+        h = w[k] * dt
+        a = np.linalg.norm(h)
+        dq = np.concatenate([[np.cos(a / 2)], np.sin(a / 2) * h / a]) if a > 0 else np.array([1.0, 0, 0, 0])
+        q = np.array(  # q <- q * dq (the body turns by w dt in its own frame)
+            [
+                q[0] * dq[0] - q[1] * dq[1] - q[2] * dq[2] - q[3] * dq[3],
+                q[0] * dq[1] + q[1] * dq[0] + q[2] * dq[3] - q[3] * dq[2],
+                q[0] * dq[2] - q[1] * dq[3] + q[2] * dq[0] + q[3] * dq[1],
+                q[0] * dq[3] + q[1] * dq[2] - q[2] * dq[1] + q[3] * dq[0],
+            ]
+        )
+    return w, body, dt
+
+
+SOFT_IRON = np.array([[1.10, 0.05, 0.0], [0.05, 0.92, 0.03], [0.0, 0.03, 1.00]])
+HARD_IRON = np.array([10.0, -5.0, 7.5])  # reading units: |b| = 0.27 |B|
+
+
+def relative_spread(mag, c):
+    n = np.linalg.norm(mag @ c["a"].T + c["b"], axis=1)
+    return n.std() / n.mean()
+
+
+@pytest.mark.parametrize("scalar", ["f64", "f32", "i8f24"])
+def test_gyro_aided_recovers_hard_and_soft_iron(scalar):
+    # Oracle: the distortion applied. The hard iron within 0.5 % of |B|; the calibrated field's
+    # norm constant within 0.2 % (the raw readings' spread is 10 %); the estimate determined.
+    gyr, field, dt = tumble()
+    mag = field @ SOFT_IRON.T + HARD_IRON
+    c = calibration.gyro_aided(gyr, mag, dt, scalar=scalar)
+    assert c["a"].shape == (3, 3) and c["hard_iron_sigma"].shape == (3,)
+    assert c["determined"]
+    assert np.linalg.norm(c["hard_iron"] - HARD_IRON) < 0.005 * 50.0, c["hard_iron"]
+    assert relative_spread(mag, c) < 0.002 < 0.05 < relative_spread(mag, {"a": np.eye(3), "b": 0})
+    # per-sample steps give the same estimate as the constant step they repeat
+    e = calibration.gyro_aided(gyr, mag, np.full(len(gyr), dt), scalar=scalar)
+    np.testing.assert_array_equal(e["hard_iron"], c["hard_iron"])
+
+
+def test_gyro_aided_errors():
+    gyr, field, dt = tumble(seconds=2.0)
+    with pytest.raises(ValueError, match="^mag: "):
+        calibration.gyro_aided(gyr, field[:-1], dt)
+    with pytest.raises(ValueError, match="^dt: "):
+        calibration.gyro_aided(gyr, field, np.full(3, dt))
+    with pytest.raises(attitude.AttitudeError) as e:
+        calibration.gyro_aided(gyr, field, -dt)
+    assert e.value.kind == "InvalidTimeStep"
+    bad = field.copy()
+    bad[5, 1] = np.nan
+    with pytest.raises(attitude.AttitudeError) as e:
+        calibration.gyro_aided(gyr, bad, dt)
+    assert e.value.kind == "NonFinite"
+    with pytest.raises(attitude.AttitudeError) as e:  # no rotation: nothing to learn from
+        calibration.gyro_aided(np.zeros_like(gyr), field, dt)
+    assert e.value.kind == "TooFewObservations"
+
+
+@pytest.mark.parametrize("scalar", ["f64", "f32", "i8f24"])
+def test_field_norm_recovers_hard_and_soft_iron(scalar):
+    # Oracle: as above, from the readings alone; invalid readings are skipped.
+    _, field, _ = tumble()
+    mag = field @ SOFT_IRON.T + HARD_IRON
+    mag[100] = np.nan
+    c = calibration.field_norm(mag, scalar=scalar)
+    assert c["determined"] and c["accepted"] > 150
+    assert np.linalg.norm(c["hard_iron"] - HARD_IRON) < 0.005 * 50.0, c["hard_iron"]
+    good = np.isfinite(mag).all(axis=1)
+    assert relative_spread(mag[good], c) < 0.002
+    assert c["field_norm"] == pytest.approx(np.linalg.norm(mag[good] @ c["a"].T + c["b"], axis=1).mean(), rel=0.01)
+    with pytest.raises(ValueError, match="^mag: "):
+        calibration.field_norm(mag[:, :2])
+
+
+def test_gyro_aided_equals_the_command_line(tmp_path):
+    # The shipped trial, its magnetometer distorted, written with exact (shortest round-trip)
+    # numbers: `attitude calibrate gyro-aided --json` reads the same values and, skipping the
+    # first sample as it does, computes the same estimate bit for bit.
+    tr = load_trial()
+    norm = np.linalg.norm(tr["mag"][:2000], axis=1).mean()
+    mag = tr["mag"] @ SOFT_IRON.T + np.array([0.20, -0.10, 0.15]) * norm
+    path = tmp_path / "distorted.csv"
+    with gzip.open(TRIAL, "rt") as f:
+        header = f.readline().strip()
+    with open(path, "w") as f:
+        f.write(header + "\n")
+        for k in range(len(mag)):
+            row = [tr["t"][k], *tr["gyr"][k], *tr["acc"][k], *mag[k], *tr["q_ref"][k], tr["movement"][k]]
+            f.write(",".join(repr(float(v)) for v in row) + "\n")
+    cmd = ["cargo", "run", "--release", "--quiet", "-p", "attitude-cli", "--", "calibrate",
+           "gyro-aided", "--json", str(path)]
+    p = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, check=True)
+    rust = json.loads(p.stdout)
+    dt = attitude.dt_from_timestamps(tr["t"])
+    c = calibration.gyro_aided(tr["gyr"][1:], mag[1:], dt[1:])
+    np.testing.assert_array_equal(c["a"], np.array(rust["a"]))
+    np.testing.assert_array_equal(c["b"], np.array(rust["b"]))
+    np.testing.assert_array_equal(c["hard_iron"], np.array(rust["hard_iron"]))
+    assert c["determined"] == rust["determined"]

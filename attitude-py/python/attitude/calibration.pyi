@@ -1,6 +1,6 @@
 """Type stubs of attitude.calibration."""
 
-from typing import Any, Dict, Literal, Optional
+from typing import Any, Dict, Literal, Optional, Union
 
 from . import ArrayLike, Scalar, Vec3
 
@@ -20,3 +20,16 @@ def misalignment(
     scalar: Scalar = "f64",
 ) -> Dict[str, Any]:
     """{"r_mis", "iterations", "converged", "last_step", "residual"}."""
+
+def gyro_aided(
+    gyr: ArrayLike,
+    mag: ArrayLike,
+    dt: Union[float, ArrayLike],
+    block: float = 0.04,
+    scalar: Scalar = "f64",
+) -> Dict[str, Any]:
+    """{"a": (3, 3), "b": (3,), "hard_iron": (3,), "hard_iron_sigma": (3,), "determined",
+    "applied"}; the calibrated reading is mag @ a.T + b."""
+
+def field_norm(mag: ArrayLike, scalar: Scalar = "f64") -> Dict[str, Any]:
+    """The keys of gyro_aided plus "field_norm" (float or None) and "accepted" (int)."""
