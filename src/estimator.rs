@@ -226,51 +226,170 @@ pub trait Estimator<T: Real> {
 
     /// Runs every sample in order and writes the orientation after each one into
     /// `quaternions` (the previous one for a rejected sample). Bit-identical to calling
-    /// [`Estimator::update_sample`] in a loop.
+    /// [`Estimator::update_sample`] in a loop; [`Estimator::update_batch_into`] with only the
+    /// quaternions.
     ///
     /// # Errors
     /// [`Error::LengthMismatch`] (nothing run) when the slices differ in length. A rejected
     /// sample is counted, not returned.
+    #[inline]
     fn update_batch(
         &mut self,
         samples: &[Sample<T>],
         quaternions: &mut [Quaternion<T>],
     ) -> Result<BatchCounts, Error> {
-        if samples.len() != quaternions.len() {
-            return Err(Error::LengthMismatch);
-        }
-        let mut counts = BatchCounts::default();
-        for (s, q) in samples.iter().zip(quaternions.iter_mut()) {
-            counts.add(&self.update_sample(s));
-            *q = self.quaternion();
-        }
-        Ok(counts)
+        self.update_batch_into(samples, BatchOutput::new(quaternions))
     }
 
     /// As [`Estimator::update_batch`], and also writes each sample's outcome (its [`Status`]
-    /// or the error that rejected it) into `outcomes`.
+    /// or the error that rejected it) into `outcomes`; [`Estimator::update_batch_into`] with
+    /// the quaternions and the outcomes.
     ///
     /// # Errors
     /// [`Error::LengthMismatch`] (nothing run) when the slices differ in length.
+    #[inline]
     fn update_batch_with_outcomes(
         &mut self,
         samples: &[Sample<T>],
         quaternions: &mut [Quaternion<T>],
         outcomes: &mut [Result<Status, Error>],
     ) -> Result<BatchCounts, Error> {
-        if samples.len() != quaternions.len() || samples.len() != outcomes.len() {
+        self.update_batch_into(
+            samples,
+            BatchOutput::new(quaternions).with_outcomes(outcomes),
+        )
+    }
+
+    /// Runs every sample in order and writes, for each one, what `out` asks for: the
+    /// orientation after it, and optionally the bias estimate after it
+    /// ([`Estimator::bias`]) and its outcome (the [`Status`], or the error that rejected it).
+    /// Element `i` of every slice belongs to `samples[i]`; a rejected sample gets the previous
+    /// orientation and bias. Bit-identical to [`Estimator::update_sample`] in a loop followed
+    /// by [`Estimator::quaternion`] and [`Estimator::bias`] (the default implementation does
+    /// exactly that; [`Ahrs`](crate::ahrs::Ahrs) runs its batch path).
+    ///
+    /// ```
+    /// use attitude::ahrs::{Ahrs, AhrsConfig};
+    /// use attitude::so3::Quaternion;
+    /// use attitude::{BatchOutput, Error, Estimator, Sample, Status};
+    ///
+    /// let mut ahrs = Ahrs::<f32>::new(&AhrsConfig::default()).unwrap();
+    /// let still = Sample::new([0.01, 0.0, 0.0], [0.0, 0.0, -9.81], Some([20.0, 0.0, 40.0]), 0.01);
+    /// let mut samples = [still; 1000]; // 10 s at rest, the gyroscope reading 0.01 rad/s in x
+    /// samples[7].dt = -1.0; // rejected: reported, the state untouched
+    /// let mut quaternions = [Quaternion::identity(); 1000];
+    /// let mut biases = [[0.0f32; 3]; 1000];
+    /// let mut outcomes = [Ok(Status::default()); 1000];
+    /// let out = BatchOutput::new(&mut quaternions)
+    ///     .with_biases(&mut biases)
+    ///     .with_outcomes(&mut outcomes);
+    /// let counts = ahrs.update_batch_into(&samples, out).unwrap();
+    /// assert_eq!((counts.accepted, counts.rejected), (999, 1));
+    /// assert_eq!(outcomes[7], Err(Error::InvalidTimeStep));
+    /// // rest is detected after a while, and from then on the bias estimate learns the reading
+    /// assert!(!outcomes[100].unwrap().rest && outcomes[999].unwrap().rest);
+    /// assert!(biases[100][0] == 0.0 && (biases[999][0] - 0.01).abs() < 1e-3);
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] (nothing run) when a slice of `out` differs in length from
+    /// `samples`. A rejected sample is counted and reported in the outcomes, not returned.
+    fn update_batch_into(
+        &mut self,
+        samples: &[Sample<T>],
+        out: BatchOutput<'_, T>,
+    ) -> Result<BatchCounts, Error> {
+        if !out.fits(samples.len()) {
             return Err(Error::LengthMismatch);
         }
+        let mut out = out;
         let mut counts = BatchCounts::default();
-        for ((s, q), o) in samples
-            .iter()
-            .zip(quaternions.iter_mut())
-            .zip(outcomes.iter_mut())
-        {
-            *o = self.update_sample(s);
-            counts.add(o);
-            *q = self.quaternion();
+        for (i, s) in samples.iter().enumerate() {
+            let outcome = self.update_sample(s);
+            counts.add(&outcome);
+            out.write(i, self.quaternion(), || self.bias(), outcome);
         }
         Ok(counts)
+    }
+}
+
+/// Where a batch ([`Estimator::update_batch_into`]) writes its outputs: one element per
+/// sample in each slice, the orientation always, the bias estimate and the outcome when asked
+/// for (`None`: not written, and not computed where the estimator can skip them).
+#[derive(Debug)]
+pub struct BatchOutput<'a, T> {
+    /// The orientation after each sample (body → NED, `w ≥ 0`; the previous one for a
+    /// rejected sample).
+    pub quaternions: &'a mut [Quaternion<T>],
+    /// The gyroscope bias estimate after each sample (rad/s, [`Estimator::bias`]).
+    pub biases: Option<&'a mut [[T; 3]]>,
+    /// Each sample's outcome: its [`Status`] (what [`Estimator::update`] returns), or the
+    /// error that rejected it.
+    pub outcomes: Option<&'a mut [Result<Status, Error>]>,
+}
+
+impl<'a, T> BatchOutput<'a, T> {
+    /// The orientations only.
+    #[inline]
+    pub fn new(quaternions: &'a mut [Quaternion<T>]) -> Self {
+        BatchOutput {
+            quaternions,
+            biases: None,
+            outcomes: None,
+        }
+    }
+
+    /// Also the bias estimate after each sample.
+    #[inline]
+    pub fn with_biases(self, biases: &'a mut [[T; 3]]) -> Self {
+        BatchOutput {
+            biases: Some(biases),
+            ..self
+        }
+    }
+
+    /// Also each sample's outcome.
+    #[inline]
+    pub fn with_outcomes(self, outcomes: &'a mut [Result<Status, Error>]) -> Self {
+        BatchOutput {
+            outcomes: Some(outcomes),
+            ..self
+        }
+    }
+
+    /// Every slice has `n` elements.
+    #[inline]
+    pub fn fits(&self, n: usize) -> bool {
+        self.quaternions.len() == n
+            && self.biases.as_ref().is_none_or(|b| b.len() == n)
+            && self.outcomes.as_ref().is_none_or(|o| o.len() == n)
+    }
+
+    /// The outputs from sample `start` on (`start` at most the length).
+    #[inline]
+    pub(crate) fn tail(&mut self, start: usize) -> BatchOutput<'_, T> {
+        BatchOutput {
+            quaternions: &mut self.quaternions[start..],
+            biases: self.biases.as_deref_mut().map(|b| &mut b[start..]),
+            outcomes: self.outcomes.as_deref_mut().map(|o| &mut o[start..]),
+        }
+    }
+
+    /// Writes sample `j`'s outputs.
+    #[inline(always)]
+    pub(crate) fn write(
+        &mut self,
+        j: usize,
+        quaternion: Quaternion<T>,
+        bias: impl FnOnce() -> [T; 3],
+        outcome: Result<Status, Error>,
+    ) {
+        self.quaternions[j] = quaternion;
+        if let Some(b) = self.biases.as_deref_mut() {
+            b[j] = bias();
+        }
+        if let Some(o) = self.outcomes.as_deref_mut() {
+            o[j] = outcome;
+        }
     }
 }

@@ -24,7 +24,8 @@
 //! assert!(e.yaw.abs() < 1e-5 && e.pitch.abs() < 1e-5 && e.roll.abs() < 1e-5);
 //! ```
 //! Both estimators implement [`Estimator`] (one input type, quaternion / DCM / Euler outputs,
-//! [`Estimator::update_batch`]); [`Estimator::sample_from_f64`] converts readings in the user's
+//! [`Estimator::update_batch`], and [`Estimator::update_batch_into`] for the bias and status
+//! of each sample too); [`Estimator::sample_from_f64`] converts readings in the user's
 //! units into the scalar type (fixed point carries the accelerometer in g).
 //!
 //! ## Conventions
@@ -87,5 +88,5 @@ pub mod so3;
 pub mod wahba;
 
 pub use error::Error;
-pub use estimator::{BatchCounts, Estimator, Sample, Status};
+pub use estimator::{BatchCounts, BatchOutput, Estimator, Sample, Status};
 pub use scalar::Real;

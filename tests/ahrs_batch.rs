@@ -1,5 +1,6 @@
-//! `Ahrs::update_batch` against the per-sample path, in every scalar type: the same quaternion
-//! after every sample (bit for bit), the same counts, the same final state. On the shipped
+//! `Ahrs`'s batch path (`update_batch`, `update_batch_with_outcomes` and `update_batch_into`
+//! with every output) against the per-sample path, in every scalar type: the same quaternion,
+//! bias and outcome after every sample (bit for bit), the same counts, the same final state. On the shipped
 //! BROAD trial as recorded (9D, 6D, mounted and calibrated, correcting every sample) and on its
 //! first samples with faults injected at fixed positions: invalid and out-of-range readings of
 //! every sensor, steps that are zero, negative or beyond `max_dt`, rotations too fast for the
@@ -10,7 +11,7 @@ use attitude::ahrs::mag_calibration::Calibration;
 use attitude::ahrs::{Ahrs, AhrsConfig};
 use attitude::scalar::{I16F48, I8F24};
 use attitude::so3::Quaternion;
-use attitude::{BatchCounts, Estimator, Real, Sample};
+use attitude::{BatchCounts, BatchOutput, Error, Estimator, Real, Sample, Status};
 use std::io::{BufRead, BufReader};
 
 /// Trial 02's readings, `[gyr, acc, mag]` per row, and its step.
@@ -92,45 +93,79 @@ fn faulty(rows: &[[f64; 9]], dt: f64, n: usize) -> Vec<Raw> {
     out
 }
 
-/// The per-sample path: quaternions, counts (as `update_batch` counts) and the estimator.
-fn per_sample<T: Real>(
-    e: &mut Ahrs<T>,
-    samples: &[Sample<T>],
-) -> (Vec<Quaternion<T>>, BatchCounts) {
-    let mut c = BatchCounts::default();
-    let q = samples
-        .iter()
-        .map(|s| {
-            match e.update_sample(s) {
-                Ok(st) => {
-                    c.accepted += 1;
-                    c.acc_rejected += usize::from(st.acc_rejected);
-                    c.mag_rejected += usize::from(st.mag_rejected);
-                    c.rest += usize::from(st.rest);
-                    c.mag_disturbed += usize::from(st.mag_disturbed);
-                }
-                Err(_) => c.rejected += 1,
-            }
-            e.quaternion()
-        })
-        .collect();
-    (q, c)
+/// What a path wrote for each sample: the quaternion, the bias and the outcome.
+struct Outputs<T> {
+    quaternions: Vec<Quaternion<T>>,
+    biases: Vec<[T; 3]>,
+    outcomes: Vec<Result<Status, Error>>,
 }
 
-/// The batch path on `samples` in slices of the given lengths (the rest in one).
+impl<T: Real> Outputs<T> {
+    fn new(n: usize) -> Self {
+        let z = T::zero();
+        Outputs {
+            quaternions: vec![Quaternion::new(z, z, z, z); n],
+            biases: vec![[z; 3]; n],
+            outcomes: vec![Err(Error::Degenerate); n],
+        }
+    }
+}
+
+/// The per-sample path: what it gives after each sample, the counts (as `update_batch` counts
+/// them). The returned status is the estimator's `status()` after an accepted sample.
+fn per_sample<T: Real>(e: &mut Ahrs<T>, samples: &[Sample<T>]) -> (Outputs<T>, BatchCounts) {
+    let mut c = BatchCounts::default();
+    let mut out = Outputs::new(samples.len());
+    for (i, s) in samples.iter().enumerate() {
+        let outcome = e.update_sample(s);
+        match outcome {
+            Ok(st) => {
+                assert_eq!(st, e.status(), "{}: sample {i}", T::NAME);
+                c.accepted += 1;
+                c.acc_rejected += usize::from(st.acc_rejected);
+                c.mag_rejected += usize::from(st.mag_rejected);
+                c.rest += usize::from(st.rest);
+                c.mag_disturbed += usize::from(st.mag_disturbed);
+            }
+            Err(_) => c.rejected += 1,
+        }
+        (out.quaternions[i], out.biases[i], out.outcomes[i]) = (e.quaternion(), e.bias(), outcome);
+    }
+    (out, c)
+}
+
+/// Which outputs a batch writes.
+#[derive(Clone, Copy, Debug)]
+enum Ask {
+    /// `update_batch`: the quaternions.
+    Quaternions,
+    /// `update_batch_with_outcomes`: and the outcomes.
+    Outcomes,
+    /// `update_batch_into` with every output.
+    All,
+}
+
+/// The batch path on `samples` in slices of the given lengths (the rest in one), writing what
+/// `ask` says (the outputs it does not write keep `Outputs::new`'s values).
 fn batch<T: Real>(
     e: &mut Ahrs<T>,
     samples: &[Sample<T>],
     slices: &[usize],
-) -> (Vec<Quaternion<T>>, BatchCounts) {
-    let mut q = vec![Quaternion::new(T::zero(), T::zero(), T::zero(), T::zero()); samples.len()];
+    ask: Ask,
+) -> (Outputs<T>, BatchCounts) {
+    let mut out = Outputs::new(samples.len());
     let mut c = BatchCounts::default();
     let mut start = 0usize;
     for len in slices.iter().copied().chain([usize::MAX]) {
         let end = start.saturating_add(len).min(samples.len());
-        let part = e
-            .update_batch(&samples[start..end], &mut q[start..end])
-            .unwrap();
+        let (s, q) = (&samples[start..end], &mut out.quaternions[start..end]);
+        let (b, o) = (&mut out.biases[start..end], &mut out.outcomes[start..end]);
+        let part = match ask {
+            Ask::Quaternions => e.update_batch(s, q),
+            Ask::Outcomes => e.update_batch_with_outcomes(s, q, o),
+            Ask::All => e.update_batch_into(s, BatchOutput::new(q).with_biases(b).with_outcomes(o)),
+        }
+        .unwrap();
         c.accepted += part.accepted;
         c.rejected += part.rejected;
         c.acc_rejected += part.acc_rejected;
@@ -139,35 +174,50 @@ fn batch<T: Real>(
         c.mag_disturbed += part.mag_disturbed;
         start = end;
     }
-    (q, c)
+    (out, c)
 }
 
 fn bits<T: Real>(q: &Quaternion<T>) -> String {
     format!("{:?}", [q.w, q.x, q.y, q.z])
 }
 
-/// Both paths on `raw` with `cfg`: identical outputs, counts and final state. Returns the
-/// counts.
+/// The per-sample path and the batch path, each way of asking for outputs, on `raw` with
+/// `cfg`: identical outputs after every sample (bit for bit), counts and final state. Returns
+/// the counts.
 fn same<T: Real>(cfg: &AhrsConfig, raw: &[Raw], slices: &[usize], what: &str) -> BatchCounts {
     let mut one = Ahrs::<T>::new(cfg).unwrap();
     let samples: Vec<Sample<T>> = raw
         .iter()
         .map(|r| one.sample_from_f64(r.gyr, r.acc, r.mag, r.dt))
         .collect();
-    let mut all = one;
-    let (q1, c1) = per_sample(&mut one, &samples);
-    let (q2, c2) = batch(&mut all, &samples, slices);
-    for (i, (a, b)) in q1.iter().zip(&q2).enumerate() {
-        assert_eq!(bits(a), bits(b), "{} {what}: sample {i}", T::NAME);
+    let fresh = one.clone();
+    let (o1, c1) = per_sample(&mut one, &samples);
+    for ask in [Ask::All, Ask::Quaternions, Ask::Outcomes] {
+        let mut all = fresh.clone();
+        let (o2, c2) = batch(&mut all, &samples, slices, ask);
+        for (i, (a, b)) in o1.quaternions.iter().zip(&o2.quaternions).enumerate() {
+            assert_eq!(bits(a), bits(b), "{} {what} {ask:?}: sample {i}", T::NAME);
+        }
+        if matches!(ask, Ask::All) {
+            for (i, (a, b)) in o1.biases.iter().zip(&o2.biases).enumerate() {
+                let (a, b) = (format!("{a:?}"), format!("{b:?}"));
+                assert_eq!(a, b, "{} {what}: bias after sample {i}", T::NAME);
+            }
+        }
+        if matches!(ask, Ask::All | Ask::Outcomes) {
+            for (i, (a, b)) in o1.outcomes.iter().zip(&o2.outcomes).enumerate() {
+                assert_eq!(a, b, "{} {what} {ask:?}: outcome of sample {i}", T::NAME);
+            }
+        }
+        assert_eq!(c1, c2, "{} {what} {ask:?}: counts", T::NAME);
+        assert_eq!(bits(&one.quaternion()), bits(&all.quaternion()));
+        assert_eq!(format!("{:?}", one.bias()), format!("{:?}", all.bias()));
+        assert_eq!(one.status(), all.status(), "{} {what}: status", T::NAME);
+        assert_eq!(
+            format!("{:?}", one.mag_reference()),
+            format!("{:?}", all.mag_reference())
+        );
     }
-    assert_eq!(c1, c2, "{} {what}: counts", T::NAME);
-    assert_eq!(bits(&one.quaternion()), bits(&all.quaternion()));
-    assert_eq!(format!("{:?}", one.bias()), format!("{:?}", all.bias()));
-    assert_eq!(one.status(), all.status(), "{} {what}: status", T::NAME);
-    assert_eq!(
-        format!("{:?}", one.mag_reference()),
-        format!("{:?}", all.mag_reference())
-    );
     c1
 }
 
@@ -255,4 +305,31 @@ fn batch_equals_per_sample_i8f24() {
 #[test]
 fn batch_equals_per_sample_i16f48() {
     check_type::<I16F48>();
+}
+
+/// A slice of the outputs whose length differs from the samples' is refused before anything
+/// runs, whichever it is.
+#[test]
+fn output_lengths_are_checked() {
+    let mut e = Ahrs::<f32>::new(&AhrsConfig::default()).unwrap();
+    let sample = Sample::new([0.0; 3], [0.0, 0.0, -9.81], None, 0.01);
+    let samples = [sample; 4];
+    let (mut q, mut q3) = ([Quaternion::identity(); 4], [Quaternion::identity(); 3]);
+    let (mut b, mut b5) = ([[0.0f32; 3]; 4], [[0.0f32; 3]; 5]);
+    let (mut o, mut o3) = ([Ok(Status::default()); 4], [Ok(Status::default()); 3]);
+    let refused = [
+        e.update_batch_into(&samples, BatchOutput::new(&mut q3)),
+        e.update_batch_into(&samples, BatchOutput::new(&mut q).with_biases(&mut b5)),
+        e.update_batch_into(&samples, BatchOutput::new(&mut q).with_outcomes(&mut o3)),
+    ];
+    for r in refused {
+        assert_eq!(r, Err(Error::LengthMismatch));
+    }
+    assert_eq!(e.quaternion(), Quaternion::identity());
+    let out = BatchOutput::new(&mut q)
+        .with_biases(&mut b)
+        .with_outcomes(&mut o);
+    let counts = e.update_batch_into(&samples, out).unwrap();
+    assert_eq!(counts.accepted, 4);
+    assert!(o.iter().all(|o| o.is_ok()));
 }

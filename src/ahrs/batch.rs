@@ -1,6 +1,6 @@
 //! The [`Estimator`] interface of [`Ahrs`], and its batch path.
 //!
-//! `update_batch` takes the samples run by run: a run is the samples of the current
+//! `update_batch_into` (and so `update_batch`) takes the samples run by run: a run is the samples of the current
 //! correction block (up to [`RUN`] of them) and ends with the sample that completes the block.
 //! Its samples are copied into columns (one array per quantity, a value per sample), and each
 //! step of the per-sample path runs over the whole run before the next: the gyroscope steps
@@ -34,7 +34,7 @@ use super::strapdown::{
     sums_to_check, BlockEnd,
 };
 use super::{positive_w, Ahrs, Coeffs, State, Status};
-use crate::estimator::{BatchCounts, Estimator, Sample};
+use crate::estimator::{BatchCounts, BatchOutput, Estimator, Sample};
 use crate::so3::Quaternion;
 use crate::{Error, Real};
 
@@ -66,29 +66,34 @@ impl<T: Real> Estimator<T> for Ahrs<T> {
         self.c.acc_input_scale
     }
 
-    /// See [`Estimator::update_batch`]. `Ahrs` runs the samples correction block by
-    /// correction block, each step of the per-sample path over a whole block before the next
-    /// (the same operations in the same order: the same bits); a block's run of up to 32
-    /// samples lives on the stack, about 4 KB for 32-bit scalar types, 8 KB for 64-bit ones.
-    fn update_batch(
+    /// See [`Estimator::update_batch_into`] (which [`Estimator::update_batch`] and
+    /// [`Estimator::update_batch_with_outcomes`] call). `Ahrs` runs the samples correction
+    /// block by correction block, each step of the per-sample path over a whole block before
+    /// the next (the same operations in the same order: the same bits); a block's run of up to
+    /// 32 samples lives on the stack, about 4 KB for 32-bit scalar types, 8 KB for 64-bit ones.
+    /// Only a correction (or a sample through the per-sample path) changes the bias and the
+    /// status, so the samples of a run inside a block share one bias and one outcome, which
+    /// are written after the run when asked for.
+    fn update_batch_into(
         &mut self,
         samples: &[Sample<T>],
-        quaternions: &mut [Quaternion<T>],
+        mut out: BatchOutput<'_, T>,
     ) -> Result<BatchCounts, Error> {
-        if samples.len() != quaternions.len() {
+        if !out.fits(samples.len()) {
             return Err(Error::LengthMismatch);
         }
         let mut counts = BatchCounts::default();
         let mut run = Run::new();
         let mut i = 0;
         while i < samples.len() {
-            let (rest, out) = (&samples[i..], &mut quaternions[i..]);
+            let (rest, mut out) = (&samples[i..], out.tail(i));
+            let (r, c, o) = (&mut run, &mut counts, &mut out);
             // the run's configuration branches, taken once per run
             i += match (self.c.adjust_inputs, rest[0].mag.is_some()) {
-                (false, true) => self.run_block::<false, true>(&mut run, rest, out, &mut counts),
-                (false, false) => self.run_block::<false, false>(&mut run, rest, out, &mut counts),
-                (true, true) => self.run_block::<true, true>(&mut run, rest, out, &mut counts),
-                (true, false) => self.run_block::<true, false>(&mut run, rest, out, &mut counts),
+                (false, true) => self.run_block::<false, true>(r, rest, o, c),
+                (false, false) => self.run_block::<false, false>(r, rest, o, c),
+                (true, true) => self.run_block::<true, true>(r, rest, o, c),
+                (true, false) => self.run_block::<true, false>(r, rest, o, c),
             };
         }
         Ok(counts)
@@ -316,56 +321,71 @@ impl<T: Real> Run<T> {
 }
 
 impl<T: Real> Ahrs<T> {
-    /// One sample through the per-sample path, counted and its quaternion written.
+    /// Sample `j` through the per-sample path, counted and its outputs written.
     #[inline(never)]
-    fn run_one(&mut self, sample: &Sample<T>, out: &mut Quaternion<T>, counts: &mut BatchCounts) {
-        counts.add(&self.update_sample(sample));
-        *out = self.quaternion();
+    fn run_one(
+        &mut self,
+        sample: &Sample<T>,
+        out: &mut BatchOutput<'_, T>,
+        j: usize,
+        counts: &mut BatchCounts,
+    ) {
+        let outcome = self.update_sample(sample);
+        counts.add(&outcome);
+        out.write(j, self.quaternion(), || self.s.bias, outcome);
     }
 
     /// A run of `samples` (see [`Run::gather`]), then the block's correction if it ends the
-    /// block, or else the next sample through the per-sample path; their quaternions written
+    /// block, or else the next sample through the per-sample path; their outputs written
     /// into `out`. Returns how many samples it ran (at least one; `samples` is not empty).
     #[inline(always)]
     fn run_block<const ADJUST: bool, const MAG: bool>(
         &mut self,
         r: &mut Run<T>,
         samples: &[Sample<T>],
-        out: &mut [Quaternion<T>],
+        out: &mut BatchOutput<'_, T>,
         counts: &mut BatchCounts,
     ) -> usize {
         if !self.s.started {
-            self.run_one(&samples[0], &mut out[0], counts);
+            self.run_one(&samples[0], out, 0, counts);
             return 1;
         }
         r.gather::<ADJUST, MAG>(&self.c, samples, self.s.blk_t);
         r.steps(&self.s.bias);
-        r.orientations(&self.s.q, out);
+        r.orientations(&self.s.q, out.quaternions);
         r.rotations::<MAG>(&self.s);
         let n_in = r.n - usize::from(r.ends_block);
         let Some(n) = self.take_run::<MAG>(r, n_in) else {
             // an invalid value entered the block sums: the per-sample path sorts it out
             let n = samples.len().min(n_in + 1);
-            for (sample, o) in samples.iter().zip(out.iter_mut()).take(n) {
-                self.run_one(sample, o, counts);
+            for (j, sample) in samples.iter().enumerate().take(n) {
+                self.run_one(sample, out, j, counts);
             }
             return n;
         };
         if n > 0 {
-            let status = &self.s.status;
+            let status = self.s.status;
             counts.accepted += n;
             counts.rest += if status.rest { n } else { 0 };
             counts.mag_disturbed += if status.mag_disturbed { n } else { 0 };
+            // the samples inside the block: the bias and the status the run left
+            if let Some(b) = out.biases.as_deref_mut() {
+                b[..n].fill(self.s.bias);
+            }
+            if let Some(o) = out.outcomes.as_deref_mut() {
+                o[..n].fill(Ok(status));
+            }
         }
         if n == samples.len() {
             return n;
         }
         match self.block_end(r, n, n_in) {
             Some(e) => {
-                counts.add(&self.correct(&e));
-                out[n] = self.quaternion();
+                let outcome = self.correct(&e);
+                counts.add(&outcome);
+                out.write(n, self.quaternion(), || self.s.bias, outcome);
             }
-            None => self.run_one(&samples[n], &mut out[n], counts),
+            None => self.run_one(&samples[n], out, n, counts),
         }
         n + 1
     }
