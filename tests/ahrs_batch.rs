@@ -190,10 +190,10 @@ fn same<T: Real>(cfg: &AhrsConfig, raw: &[Raw], slices: &[usize], what: &str) ->
         .iter()
         .map(|r| one.sample_from_f64(r.gyr, r.acc, r.mag, r.dt))
         .collect();
-    let fresh = one.clone();
+    let fresh = one;
     let (o1, c1) = per_sample(&mut one, &samples);
     for ask in [Ask::All, Ask::Quaternions, Ask::Outcomes] {
-        let mut all = fresh.clone();
+        let mut all = fresh;
         let (o2, c2) = batch(&mut all, &samples, slices, ask);
         for (i, (a, b)) in o1.quaternions.iter().zip(&o2.quaternions).enumerate() {
             assert_eq!(bits(a), bits(b), "{} {what} {ask:?}: sample {i}", T::NAME);

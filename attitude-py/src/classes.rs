@@ -1,12 +1,14 @@
 //! The Python classes `attitude.Ahrs` and `attitude.ComplementaryFilter` (over
 //! [`crate::estimator::Engine`]).
 
-use crate::convert::{array, bool_array, data, err, float_array, rows, value_error};
+use crate::convert::{
+    array, batch_array, batch_rows, bool_array, data, err, float_array, value_error, BatchArray,
+};
 use crate::estimator::{
     new_ahrs, new_complementary, AhrsSpec, BatchIn, BatchOut, CfSpec, ConfigError, Engine, Frame,
     Sample, ScalarKind, StatusValue, Steps, Value, AHRS_KEYWORDS, CF_KEYWORDS,
 };
-use numpy::{PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::PyUntypedArrayMethods;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyString};
@@ -139,14 +141,14 @@ struct Core {
 /// `dt` of a batch: a float or an `(N,)` array.
 enum DtArg<'py> {
     Constant(f64),
-    Each(PyReadonlyArrayDyn<'py, f64>),
+    Each(BatchArray<'py>),
 }
 
 fn dt_arg<'py>(dt: &Bound<'py, PyAny>, n: usize) -> PyResult<DtArg<'py>> {
     if let Ok(x) = dt.extract::<f64>() {
         return Ok(DtArg::Constant(x));
     }
-    let a = float_array(dt, "dt")?;
+    let a = batch_array(dt, "dt")?;
     if a.shape() != [n] {
         return Err(value_error(
             "dt",
@@ -195,21 +197,21 @@ impl Core {
         mag: Option<&Bound<'py, PyAny>>,
         dt: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (g, n) = rows(gyr, "gyr", 3, None, false)?;
-        let (a, _) = rows(acc, "acc", 3, Some((n, "gyr")), false)?;
+        let (g, n) = batch_rows(gyr, "gyr", 3, None)?;
+        let (a, _) = batch_rows(acc, "acc", 3, Some((n, "gyr")))?;
         let m = mag
-            .map(|m| rows(m, "mag", 3, Some((n, "gyr")), false))
+            .map(|m| batch_rows(m, "mag", 3, Some((n, "gyr"))))
             .transpose()?;
         let d = dt_arg(dt, n)?;
-        let inp_g = data(&g, "gyr")?;
-        let inp_a = data(&a, "acc")?;
+        let inp_g = g.values("gyr")?;
+        let inp_a = a.values("acc")?;
         let inp_m = match &m {
-            Some((m, _)) => Some(data(m, "mag")?),
+            Some((m, _)) => Some(m.values("mag")?),
             None => None,
         };
         let steps = match &d {
             DtArg::Constant(x) => Steps::Constant(*x),
-            DtArg::Each(arr) => Steps::Each(data(arr, "dt")?),
+            DtArg::Each(arr) => Steps::Each(arr.values("dt")?),
         };
         let inp = BatchIn {
             gyr: inp_g,
@@ -221,8 +223,9 @@ impl Core {
         let engine = &mut self.engine;
         py.allow_threads(|| engine.update_batch(&inp, &mut out));
         let dict = PyDict::new(py);
-        dict.set_item("quaternion", array(py, out.quaternion, &[n, 4])?)?;
-        dict.set_item("bias", array(py, out.bias, &[n, 3])?)?;
+        let quaternion = out.quaternion.into_flattened();
+        dict.set_item("quaternion", array(py, quaternion, &[n, 4])?)?;
+        dict.set_item("bias", array(py, out.bias.into_flattened(), &[n, 3])?)?;
         dict.set_item("rest", bool_array(py, out.rest))?;
         dict.set_item("mag_disturbed", bool_array(py, out.mag_disturbed))?;
         dict.set_item("rejected", bool_array(py, out.rejected))?;

@@ -1,6 +1,7 @@
 //! Python ↔ Rust conversions: the error mapping, array validation (shape, dtype, length, each
 //! message naming the argument) and array outputs.
 
+use crate::estimator::Values;
 use attitude::{Error, Real};
 use numpy::{
     PyArray1, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray,
@@ -107,8 +108,20 @@ pub fn rows<'py>(
     allow_1d: bool,
 ) -> PyResult<(PyReadonlyArrayDyn<'py, f64>, usize)> {
     let a = float_array(obj, name)?;
-    let shape = a.shape().to_vec();
-    let got = match shape.as_slice() {
+    let m = rows_of(a.shape(), name, k, n, allow_1d)?;
+    Ok((a, m))
+}
+
+/// N of an array of `shape` that must be `(N, k)` (or `(k,)` when `allow_1d`, as N = 1), `n`
+/// the required N, if any (ValueError naming `name` otherwise).
+fn rows_of(
+    shape: &[usize],
+    name: &str,
+    k: usize,
+    n: Option<(usize, &str)>,
+    allow_1d: bool,
+) -> PyResult<usize> {
+    let got = match shape {
         [m, kk] if *kk == k => Some(*m),
         [kk] if allow_1d && *kk == k => Some(1),
         _ => None,
@@ -120,7 +133,7 @@ pub fn rows<'py>(
     let Some(m) = got else {
         return Err(value_error(
             name,
-            format!("expected shape {want}, got {}", shape_str(&shape)),
+            format!("expected shape {want}, got {}", shape_str(shape)),
         ));
     };
     if let Some((n, other)) = n {
@@ -129,11 +142,69 @@ pub fn rows<'py>(
                 name,
                 format!(
                     "expected shape {want} (the length of {other}), got {}",
-                    shape_str(&shape)
+                    shape_str(shape)
                 ),
             ));
         }
     }
+    Ok(m)
+}
+
+/// An input array of a batch, C-contiguous: float32 arrays as they are (no float64 copy),
+/// everything else as [`float_array`] makes it.
+pub enum BatchArray<'py> {
+    /// float64 (or converted to it).
+    F64(PyReadonlyArrayDyn<'py, f64>),
+    /// float32 in the machine's byte order.
+    F32(PyReadonlyArrayDyn<'py, f32>),
+}
+
+impl BatchArray<'_> {
+    /// The array's shape.
+    pub fn shape(&self) -> &[usize] {
+        match self {
+            BatchArray::F64(a) => a.shape(),
+            BatchArray::F32(a) => a.shape(),
+        }
+    }
+
+    /// The contiguous data.
+    pub fn values(&self, name: &str) -> PyResult<Values<'_>> {
+        let not_contiguous = |_| value_error(name, "array is not contiguous");
+        Ok(match self {
+            BatchArray::F64(a) => Values::F64(a.as_slice().map_err(not_contiguous)?),
+            BatchArray::F32(a) => Values::F32(a.as_slice().map_err(not_contiguous)?),
+        })
+    }
+}
+
+/// `obj` as a [`BatchArray`]: a float32 NumPy array stays float32 (made C-contiguous if it is
+/// not); anything else goes through [`float_array`] (the same dtype rules and messages).
+pub fn batch_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<BatchArray<'py>> {
+    if let Ok(a) = obj.downcast::<PyUntypedArray>() {
+        let d = a.dtype();
+        if d.kind() == b'f' && d.itemsize() == 4 {
+            let np = obj.py().import("numpy")?;
+            let c = np.call_method1("ascontiguousarray", (obj,))?;
+            // a float32 array in the other byte order is not a PyArrayDyn<f32>: converted
+            if let Ok(c) = c.downcast_into::<PyArrayDyn<f32>>() {
+                return Ok(BatchArray::F32(c.readonly()));
+            }
+        }
+    }
+    float_array(obj, name).map(BatchArray::F64)
+}
+
+/// A batch's `(N, k)` input array (see [`batch_array`]); `n` the required N, if any. Returns
+/// the array and N.
+pub fn batch_rows<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+    k: usize,
+    n: Option<(usize, &str)>,
+) -> PyResult<(BatchArray<'py>, usize)> {
+    let a = batch_array(obj, name)?;
+    let m = rows_of(a.shape(), name, k, n, false)?;
     Ok((a, m))
 }
 

@@ -21,7 +21,7 @@ use attitude::filter::{ComplementaryFilter, Config};
 use attitude::integrate::{Exponential, RenormMethod, RenormPolicy};
 use attitude::so3::{Euler, Matrix3, Quaternion, Vector3};
 use attitude::wahba::Anchor;
-use attitude::{Error, Estimator, Real};
+use attitude::{BatchOutput, Error, Estimator, Real, Status};
 
 /// The scalar types the Python package exposes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -495,24 +495,73 @@ pub struct Sample {
     pub dt: f64,
 }
 
+/// One input column of a batch as NumPy holds it: float64, or float32 (widened to `f64` a
+/// chunk at a time, exactly, so the samples are those of the same values in float64).
+#[derive(Clone, Copy, Debug)]
+pub enum Values<'a> {
+    /// float64 values.
+    F64(&'a [f64]),
+    /// float32 values.
+    F32(&'a [f32]),
+}
+
+impl<'a> Values<'a> {
+    /// The number of values.
+    pub fn len(&self) -> usize {
+        match self {
+            Values::F64(v) => v.len(),
+            Values::F32(v) => v.len(),
+        }
+    }
+
+    /// No values.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Values `lo .. hi`.
+    fn range(&self, lo: usize, hi: usize) -> Values<'a> {
+        match self {
+            Values::F64(v) => Values::F64(&v[lo..hi]),
+            Values::F32(v) => Values::F32(&v[lo..hi]),
+        }
+    }
+
+    /// The values in `f64`: float64 as they are, float32 widened into `buffer` (at least as
+    /// long as the values).
+    #[inline(always)]
+    fn widen<'b>(&'b self, buffer: &'b mut [f64]) -> &'b [f64] {
+        match self {
+            Values::F64(v) => v,
+            Values::F32(v) => {
+                let buffer = &mut buffer[..v.len()];
+                for (w, x) in buffer.iter_mut().zip(v.iter()) {
+                    *w = f64::from(*x);
+                }
+                buffer
+            }
+        }
+    }
+}
+
 /// The time steps of a batch.
 #[derive(Clone, Copy, Debug)]
 pub enum Steps<'a> {
     /// The same step for every sample.
     Constant(f64),
     /// One step per sample.
-    Each(&'a [f64]),
+    Each(Values<'a>),
 }
 
-/// The inputs of a batch: flat row-major `(N, 3)` slices (length `3N`).
+/// The inputs of a batch: flat row-major `(N, 3)` columns (length `3N`).
 #[derive(Clone, Copy, Debug)]
 pub struct BatchIn<'a> {
     /// Gyroscope, `3N`.
-    pub gyr: &'a [f64],
+    pub gyr: Values<'a>,
     /// Accelerometer, `3N`.
-    pub acc: &'a [f64],
+    pub acc: Values<'a>,
     /// Magnetometer, `3N`, or `None` (6D).
-    pub mag: Option<&'a [f64]>,
+    pub mag: Option<Values<'a>>,
     /// Steps.
     pub dt: Steps<'a>,
 }
@@ -540,28 +589,78 @@ impl<'a> BatchIn<'a> {
     pub fn rows(&self, start: usize, len: usize) -> BatchIn<'a> {
         let n = self.len();
         let (lo, hi) = (start.min(n), start.saturating_add(len).min(n));
-        let values = |v: &'a [f64]| &v[3 * lo..3 * hi];
+        let values = |v: Values<'a>| v.range(3 * lo, 3 * hi);
         BatchIn {
             gyr: values(self.gyr),
             acc: values(self.acc),
             mag: self.mag.map(values),
             dt: match self.dt {
-                Steps::Each(d) => Steps::Each(&d[lo..hi]),
+                Steps::Each(d) => Steps::Each(d.range(lo, hi)),
                 Steps::Constant(x) => Steps::Constant(x),
+            },
+        }
+    }
+
+    /// These rows (at most [`CHUNK`]) in `f64`, float32 columns widened into `buffers`.
+    #[inline(always)]
+    fn widen<'b>(&'b self, buffers: &'b mut Widened) -> Rows<'b> {
+        let Widened { gyr, acc, mag, dt } = buffers;
+        Rows {
+            gyr: self.gyr.widen(gyr),
+            acc: self.acc.widen(acc),
+            mag: self.mag.as_ref().map(|m| m.widen(mag)),
+            dt: match &self.dt {
+                Steps::Each(d) => RowSteps::Each(d.widen(dt)),
+                Steps::Constant(x) => RowSteps::Constant(*x),
             },
         }
     }
 }
 
-/// The outputs of a batch (flat row-major): [`Engine::update_batch`] appends one row per
-/// sample. Vectors, not slices, so the Python call hands fresh memory to NumPy without zeroing
-/// it first (`Vec::with_capacity`, then `PyArray::from_vec`, which does not copy).
+/// Room for a chunk's float32 columns widened to `f64` ([`BatchIn::widen`]).
+struct Widened {
+    gyr: [f64; 3 * CHUNK],
+    acc: [f64; 3 * CHUNK],
+    mag: [f64; 3 * CHUNK],
+    dt: [f64; CHUNK],
+}
+
+impl Widened {
+    fn new() -> Self {
+        Widened {
+            gyr: [0.0; 3 * CHUNK],
+            acc: [0.0; 3 * CHUNK],
+            mag: [0.0; 3 * CHUNK],
+            dt: [0.0; CHUNK],
+        }
+    }
+}
+
+/// Rows of a batch in `f64`, what [`convert_rows`] reads.
+struct Rows<'a> {
+    gyr: &'a [f64],
+    acc: &'a [f64],
+    mag: Option<&'a [f64]>,
+    dt: RowSteps<'a>,
+}
+
+/// The steps of [`Rows`].
+#[derive(Clone, Copy)]
+enum RowSteps<'a> {
+    Constant(f64),
+    Each(&'a [f64]),
+}
+
+/// The outputs of a batch: [`Engine::update_batch`] appends one row per sample. Vectors, not
+/// slices, so the Python call hands fresh memory to NumPy without zeroing it first
+/// (`Vec::with_capacity`, filled by `extend` from iterators of known length, then
+/// `Vec::into_flattened` and `PyArray::from_vec`, neither of which copies).
 #[derive(Debug, Default)]
 pub struct BatchOut {
-    /// Quaternions, `4N`.
-    pub quaternion: Vec<f64>,
-    /// Bias estimates, `3N`.
-    pub bias: Vec<f64>,
+    /// Quaternions, `N`.
+    pub quaternion: Vec<[f64; 4]>,
+    /// Bias estimates, `N`.
+    pub bias: Vec<[f64; 3]>,
     /// Rest detected, `N`.
     pub rest: Vec<bool>,
     /// Magnetometer judged disturbed, `N`.
@@ -573,8 +672,8 @@ pub struct BatchOut {
 impl BatchOut {
     /// Room for `n` more samples in every output.
     pub fn reserve(&mut self, n: usize) {
-        self.quaternion.reserve(4 * n);
-        self.bias.reserve(3 * n);
+        self.quaternion.reserve(n);
+        self.bias.reserve(n);
         self.rest.reserve(n);
         self.mag_disturbed.reserve(n);
         self.rejected.reserve(n);
@@ -784,27 +883,58 @@ pub fn enu(q: [f64; 4]) -> [f64; 4] {
 }
 
 /// The samples a batch converts, runs and writes out at a time. The three passes over a chunk
-/// (the f64 rows converted into [`attitude::Sample`]s, the estimator's loop over them, the
-/// outputs appended to the batch's vectors) are each one tight loop, and the chunk's samples
-/// and outputs (about 13 kB in `f32`) stay in the L1 cache between the passes.
-const CHUNK: usize = 128;
+/// (the rows converted into [`attitude::Sample`]s, the library's batch path over them, the
+/// outputs converted to `f64` and appended to the batch's vectors) are each one tight loop,
+/// and the chunk's samples and outputs (about 10 kB in `f32`) stay in the L1 cache between
+/// the passes.
+pub const CHUNK: usize = 128;
 
-/// The outputs of one chunk, before they are appended to the [`BatchOut`].
-struct ChunkOut {
-    quaternion: [[f64; 4]; CHUNK],
-    bias: [[f64; 3]; CHUNK],
+/// One chunk in the estimator's scalar type: the converted samples and what the library's
+/// batch path ([`Estimator::update_batch_into`]) writes for each.
+struct Chunk<T> {
+    samples: [attitude::Sample<T>; CHUNK],
+    quaternions: [Quaternion<T>; CHUNK],
+    biases: [[T; 3]; CHUNK],
+    outcomes: [Result<Status, Error>; CHUNK],
+    /// The flags of the Python outputs, from the outcomes ([`Wrapped::append`]).
     rest: [bool; CHUNK],
     mag_disturbed: [bool; CHUNK],
     rejected: [bool; CHUNK],
 }
 
-/// Where [`Wrapped::run_chunk`] writes the outputs of its samples (one element per sample).
-struct ChunkSlices<'a> {
-    quaternion: &'a mut [[f64; 4]],
-    bias: &'a mut [[f64; 3]],
-    rest: &'a mut [bool],
-    mag_disturbed: &'a mut [bool],
-    rejected: &'a mut [bool],
+impl<T: Real> Chunk<T> {
+    fn new() -> Self {
+        let zero = [T::from_i32(0); 3];
+        Chunk {
+            samples: [attitude::Sample::new(zero, zero, None, zero[0]); CHUNK],
+            quaternions: [Quaternion::identity(); CHUNK],
+            biases: [zero; CHUNK],
+            outcomes: [Ok(Status::default()); CHUNK],
+            rest: [false; CHUNK],
+            mag_disturbed: [false; CHUNK],
+            rejected: [false; CHUNK],
+        }
+    }
+
+    /// The library's batch path over the first `len` samples, every output written. Returns
+    /// the number of rejected samples.
+    #[inline(always)]
+    fn run<E: Estimator<T>>(&mut self, e: &mut E, len: usize) -> usize {
+        let out = BatchOutput::new(&mut self.quaternions[..len])
+            .with_biases(&mut self.biases[..len])
+            .with_outcomes(&mut self.outcomes[..len]);
+        match e.update_batch_into(&self.samples[..len], out) {
+            Ok(counts) => counts.rejected,
+            Err(error) => {
+                // the slices have the samples' length, so this does not happen; if it did,
+                // nothing ran: every sample is reported rejected with the current estimate
+                self.outcomes[..len].fill(Err(error));
+                self.quaternions[..len].fill(e.quaternion());
+                self.biases[..len].fill(e.bias());
+                len
+            }
+        }
+    }
 }
 
 struct Wrapped<K> {
@@ -813,118 +943,81 @@ struct Wrapped<K> {
 }
 
 /// The replay's step check, in `f64` before the conversion: a NaN or non-positive `dt` rejects
-/// the sample.
+/// the sample. [`convert_rows`] gives such a sample the step 0, which the estimators reject
+/// ([`Error::InvalidTimeStep`], state untouched) in every scalar type (a NaN converted into
+/// fixed point would saturate instead, and pass a `max_dt` at the type's largest value).
 #[inline(always)]
-fn step_is_valid(dt: f64) -> bool {
-    !(dt.is_nan() || dt <= 0.0)
+fn checked_step(dt: f64) -> f64 {
+    if dt.is_nan() || dt <= 0.0 {
+        0.0
+    } else {
+        dt
+    }
 }
 
 impl<K: Kernel> Wrapped<K> {
-    /// The replay's handling of one row (see the module docs): a chunk of one sample, so the
-    /// estimator's update has one caller per estimator and scalar type ([`Wrapped::run_chunk`])
-    /// and the compiler inlines it there.
+    /// The replay's handling of one row (see the module docs).
     fn one(&mut self, s: &Sample) -> Result<(), Error> {
-        let sample = self
-            .k
-            .estimator()
-            .sample_from_f64(s.gyr, s.acc, s.mag, s.dt);
-        let (mut quaternion, mut bias) = ([[0.0; 4]], [[0.0; 3]]);
-        let (mut rest, mut mag_disturbed, mut rejected) = ([false], [false], [false]);
-        let out = ChunkSlices {
-            quaternion: &mut quaternion,
-            bias: &mut bias,
-            rest: &mut rest,
-            mag_disturbed: &mut mag_disturbed,
-            rejected: &mut rejected,
-        };
-        self.run_chunk(&[sample], &[step_is_valid(s.dt)], out).1
+        let e = self.k.estimator_mut();
+        let sample = e.sample_from_f64(s.gyr, s.acc, s.mag, checked_step(s.dt));
+        e.update_sample(&sample).map(|_| ())
     }
 
-    /// The batch loop, chunk by chunk: the chunk's rows converted ([`convert_rows`]),
-    /// [`Wrapped::run_chunk`], the frame change, and the outputs appended to `out`. Returns the
-    /// number of rejected samples.
+    /// The batch loop, chunk by chunk: the chunk's rows converted ([`convert_rows`]), the
+    /// library's batch path over them ([`Chunk::run`]), and the outputs converted and appended
+    /// to `out` ([`Wrapped::append`]). Returns the number of rejected samples.
     fn run(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut) -> usize {
-        let zero = [<K::T as Real>::from_i32(0); 3];
-        let mut samples = [attitude::Sample::new(zero, zero, None, zero[0]); CHUNK];
-        let mut valid = [false; CHUNK];
-        let mut chunk = ChunkOut {
-            quaternion: [[0.0; 4]; CHUNK],
-            bias: [[0.0; 3]; CHUNK],
-            rest: [false; CHUNK],
-            mag_disturbed: [false; CHUNK],
-            rejected: [false; CHUNK],
-        };
+        let mut chunk = Chunk::<K::T>::new();
+        let mut widened = Widened::new();
         let n = inp.len();
         out.reserve(n);
+        let mut flags = self.k.flags();
         let mut rejected = 0;
         for start in (0..n).step_by(CHUNK) {
             let len = CHUNK.min(n - start);
-            let rows = inp.rows(start, len);
-            convert_rows(
-                self.k.estimator(),
-                &rows,
-                &mut samples[..len],
-                &mut valid[..len],
-            );
-            let out_chunk = ChunkSlices {
-                quaternion: &mut chunk.quaternion[..len],
-                bias: &mut chunk.bias[..len],
-                rest: &mut chunk.rest[..len],
-                mag_disturbed: &mut chunk.mag_disturbed[..len],
-                rejected: &mut chunk.rejected[..len],
-            };
-            rejected += self.run_chunk(&samples[..len], &valid[..len], out_chunk).0;
-            let q = &mut chunk.quaternion[..len];
-            if self.frame == Frame::Enu {
-                for q in q.iter_mut() {
-                    *q = enu(*q);
-                }
-            }
-            out.quaternion.extend_from_slice(q.as_flattened());
-            out.bias.extend_from_slice(chunk.bias[..len].as_flattened());
-            out.rest.extend_from_slice(&chunk.rest[..len]);
-            out.mag_disturbed
-                .extend_from_slice(&chunk.mag_disturbed[..len]);
-            out.rejected.extend_from_slice(&chunk.rejected[..len]);
+            let part = inp.rows(start, len);
+            let rows = part.widen(&mut widened);
+            convert_rows(self.k.estimator(), &rows, &mut chunk.samples[..len]);
+            rejected += chunk.run(self.k.estimator_mut(), len);
+            self.append(&mut chunk, len, &mut flags, out);
         }
         rejected
     }
 
-    /// The estimator's loop over one chunk of converted samples (`valid`: the step check's
-    /// outcome): [`Estimator::update_sample`] of each sample that passed it, the NED
-    /// quaternion, the bias and the flags after each one written to `out`. Returns the number of
-    /// rejected samples and the last sample's outcome.
-    #[inline(never)]
-    fn run_chunk(
-        &mut self,
-        samples: &[attitude::Sample<K::T>],
-        valid: &[bool],
-        out: ChunkSlices<'_>,
-    ) -> (usize, Result<(), Error>) {
-        let mut rejected = 0;
-        let mut last = Ok(());
-        let outputs = out
-            .quaternion
-            .iter_mut()
-            .zip(out.bias)
-            .zip(out.rest)
-            .zip(out.mag_disturbed)
-            .zip(out.rejected);
-        for ((s, ok), ((((q, b), rest), dist), rej)) in samples.iter().zip(valid).zip(outputs) {
-            last = if *ok {
-                self.k.estimator_mut().update_sample(s).map(|_| ())
-            } else {
-                Err(Error::InvalidTimeStep)
-            };
-            let bad = last.is_err();
-            rejected += usize::from(bad);
-            let e = self.k.estimator();
-            *q = e.quaternion().to_array().map(|c| c.to_f64());
-            *b = e.bias().map(|c| c.to_f64());
-            (*rest, *dist) = self.k.flags();
-            *rej = bad;
+    /// The first `len` outputs of `chunk` appended to `out`: the quaternion in `f64` (in the
+    /// engine's frame), the bias in `f64`, the flags `rest` and `mag_disturbed` of the last
+    /// accepted sample (`flags`: those before the chunk, updated) and `rejected`. The quaternions and biases are extended from maps over the
+    /// chunk's slices, whose length is known, so they are written in place without a check per
+    /// element; the flags are worked out in one pass into the chunk's rows, then copied.
+    #[inline(always)]
+    fn append(
+        &self,
+        chunk: &mut Chunk<K::T>,
+        len: usize,
+        flags: &mut (bool, bool),
+        out: &mut BatchOut,
+    ) {
+        let to_f64 = |q: &Quaternion<K::T>| q.to_array().map(|c| c.to_f64());
+        let quaternions = chunk.quaternions[..len].iter().map(to_f64);
+        match self.frame {
+            Frame::Ned => out.quaternion.extend(quaternions),
+            Frame::Enu => out.quaternion.extend(quaternions.map(enu)),
         }
-        (rejected, last)
+        let biases = chunk.biases[..len].iter();
+        out.bias.extend(biases.map(|b| b.map(|c| c.to_f64())));
+        // the three flags in one pass over the outcomes, into the chunk's flag rows
+        let flag_rows = chunk.rest.iter_mut().zip(&mut chunk.mag_disturbed);
+        let flag_rows = flag_rows.zip(&mut chunk.rejected);
+        for (((rest, disturbed), rej), o) in flag_rows.zip(&chunk.outcomes[..len]) {
+            if let Ok(status) = o {
+                *flags = (status.rest, status.mag_disturbed);
+            }
+            (*rest, *disturbed, *rej) = (flags.0, flags.1, o.is_err());
+        }
+        out.rest.extend_from_slice(&chunk.rest[..len]);
+        out.mag_disturbed
+            .extend_from_slice(&chunk.mag_disturbed[..len]);
+        out.rejected.extend_from_slice(&chunk.rejected[..len]);
     }
 
     #[inline(always)]
@@ -954,42 +1047,39 @@ fn array3(c: &[f64]) -> [f64; 3] {
 }
 
 /// `samples[i]` = row `i` of `rows` converted by the estimator
-/// ([`Estimator::sample_from_f64`]), `valid[i]` its step check ([`step_is_valid`]). One loop
-/// per input layout, chosen once per call: the rows are read through `chunks_exact` of
-/// slices, which the compiler turns into an indexed loop without bounds checks.
+/// ([`Estimator::sample_from_f64`]), its step through [`checked_step`]. One loop per input
+/// layout, chosen once per call: the rows are read through `chunks_exact` of slices, which
+/// the compiler turns into an indexed loop without bounds checks.
 #[inline(always)]
 fn convert_rows<T: Real, E: Estimator<T>>(
     e: &E,
-    rows: &BatchIn<'_>,
+    rows: &Rows<'_>,
     samples: &mut [attitude::Sample<T>],
-    valid: &mut [bool],
 ) {
-    let slots = samples.iter_mut().zip(valid.iter_mut());
     let readings = rows.gyr.chunks_exact(3).zip(rows.acc.chunks_exact(3));
-    let slots = slots.zip(readings);
+    let slots = samples.iter_mut().zip(readings);
     match (rows.mag, rows.dt) {
-        (Some(m), Steps::Each(d)) => {
-            for (((s, ok), (g, a)), (m, &dt)) in slots.zip(m.chunks_exact(3).zip(d)) {
+        (Some(m), RowSteps::Each(d)) => {
+            for ((s, (g, a)), (m, &dt)) in slots.zip(m.chunks_exact(3).zip(d)) {
+                let dt = checked_step(dt);
                 *s = e.sample_from_f64(array3(g), array3(a), Some(array3(m)), dt);
-                *ok = step_is_valid(dt);
             }
         }
-        (Some(m), Steps::Constant(dt)) => {
-            for (((s, ok), (g, a)), m) in slots.zip(m.chunks_exact(3)) {
+        (Some(m), RowSteps::Constant(dt)) => {
+            let dt = checked_step(dt);
+            for ((s, (g, a)), m) in slots.zip(m.chunks_exact(3)) {
                 *s = e.sample_from_f64(array3(g), array3(a), Some(array3(m)), dt);
-                *ok = step_is_valid(dt);
             }
         }
-        (None, Steps::Each(d)) => {
-            for (((s, ok), (g, a)), &dt) in slots.zip(d) {
-                *s = e.sample_from_f64(array3(g), array3(a), None, dt);
-                *ok = step_is_valid(dt);
+        (None, RowSteps::Each(d)) => {
+            for ((s, (g, a)), &dt) in slots.zip(d) {
+                *s = e.sample_from_f64(array3(g), array3(a), None, checked_step(dt));
             }
         }
-        (None, Steps::Constant(dt)) => {
-            for ((s, ok), (g, a)) in slots {
+        (None, RowSteps::Constant(dt)) => {
+            let dt = checked_step(dt);
+            for (s, (g, a)) in slots {
                 *s = e.sample_from_f64(array3(g), array3(a), None, dt);
-                *ok = step_is_valid(dt);
             }
         }
     }
@@ -1076,6 +1166,10 @@ pub enum NativeInput {
     /// convert them: chunk by chunk (128 rows, [`Estimator::sample_from_f64`]) into a buffer,
     /// each chunk then run by [`Estimator::update_batch`] into its part of the output.
     FromF64,
+    /// As [`NativeInput::FromF64`], each chunk run by [`Estimator::update_batch_into`] with the
+    /// bias and the outcome of each sample written too (into a chunk's buffers): what the
+    /// bindings ask of the library.
+    FromF64AllOutputs,
 }
 
 /// The Rust side of the overhead measurement: [`Ahrs`] 9D through the library's batch path
@@ -1111,16 +1205,17 @@ pub fn bench_native_ahrs(
         let probe = Ahrs::<T>::new(&AhrsConfig::default())?;
         let samples: Vec<attitude::Sample<T>> = match input {
             NativeInput::Converted => (0..n).map(|i| convert(&probe, i)).collect(),
-            NativeInput::FromF64 => Vec::new(),
+            NativeInput::FromF64 | NativeInput::FromF64AllOutputs => Vec::new(),
         };
         let zero = [T::from_i32(0); 3];
         let mut buffer = [attitude::Sample::new(zero, zero, None, zero[0]); CHUNK];
-        let mut valid = [false; CHUNK];
+        let mut chunk = Chunk::<T>::new();
+        let mut widened = Widened::new();
         let rows = BatchIn {
-            gyr,
-            acc,
-            mag: Some(mag),
-            dt: Steps::Each(dt),
+            gyr: Values::F64(gyr),
+            acc: Values::F64(acc),
+            mag: Some(Values::F64(mag)),
+            dt: Steps::Each(Values::F64(dt)),
         };
         let mut out = vec![Quaternion::identity(); n];
         let mut best = f64::INFINITY;
@@ -1129,16 +1224,12 @@ pub fn bench_native_ahrs(
             let mut f = Ahrs::<T>::new(&AhrsConfig::default())?;
             let t0 = std::time::Instant::now();
             match input {
-                NativeInput::Converted => {
-                    f.update_batch(&samples, &mut out)?;
-                }
+                NativeInput::Converted => native_pass_converted(&mut f, &samples, &mut out)?,
                 NativeInput::FromF64 => {
-                    // the rows converted as the bindings convert them
-                    for (c, q) in out.chunks_mut(CHUNK).enumerate() {
-                        let (buffer, valid) = (&mut buffer[..q.len()], &mut valid[..q.len()]);
-                        convert_rows(&f, &rows.rows(c * CHUNK, q.len()), buffer, valid);
-                        f.update_batch(buffer, q)?;
-                    }
+                    native_pass_from_f64(&mut f, &rows, &mut buffer, &mut widened, &mut out)?
+                }
+                NativeInput::FromF64AllOutputs => {
+                    native_pass_all_outputs(&mut f, &rows, &mut chunk, &mut widened, &mut out)
                 }
             }
             let s = t0.elapsed().as_secs_f64() / n.max(1) as f64;
@@ -1148,6 +1239,56 @@ pub fn bench_native_ahrs(
         Ok((best, check))
     }
     with_scalar!(scalar, T => run::<T>(gyr, acc, mag, dt, repeats, input))
+}
+
+/// The timed region of [`bench_native_ahrs`] on converted samples (a function of its own, so
+/// that an instruction count can be restricted to it): [`Estimator::update_batch`].
+#[inline(never)]
+fn native_pass_converted<T: Real>(
+    f: &mut Ahrs<T>,
+    samples: &[attitude::Sample<T>],
+    out: &mut [Quaternion<T>],
+) -> Result<(), Error> {
+    f.update_batch(samples, out).map(|_| ())
+}
+
+/// The timed region of [`bench_native_ahrs`] from `f64` rows: the rows converted as the
+/// bindings convert them (chunk by chunk, [`convert_rows`]), each chunk then run by
+/// [`Estimator::update_batch`] into its part of `out`.
+#[inline(never)]
+fn native_pass_from_f64<T: Real>(
+    f: &mut Ahrs<T>,
+    rows: &BatchIn<'_>,
+    buffer: &mut [attitude::Sample<T>; CHUNK],
+    widened: &mut Widened,
+    out: &mut [Quaternion<T>],
+) -> Result<(), Error> {
+    for (c, q) in out.chunks_mut(CHUNK).enumerate() {
+        let buffer = &mut buffer[..q.len()];
+        let part = rows.rows(c * CHUNK, q.len());
+        convert_rows(f, &part.widen(widened), buffer);
+        f.update_batch(buffer, q)?;
+    }
+    Ok(())
+}
+
+/// The timed region of [`bench_native_ahrs`] from `f64` rows with every output: as
+/// [`native_pass_from_f64`], each chunk run by [`Chunk::run`] (the quaternion, the bias and
+/// the outcome of each sample into the chunk's buffers), its quaternions copied into `out`.
+#[inline(never)]
+fn native_pass_all_outputs<T: Real>(
+    f: &mut Ahrs<T>,
+    rows: &BatchIn<'_>,
+    chunk: &mut Chunk<T>,
+    widened: &mut Widened,
+    out: &mut [Quaternion<T>],
+) {
+    for (c, q) in out.chunks_mut(CHUNK).enumerate() {
+        let part = rows.rows(c * CHUNK, q.len());
+        convert_rows(f, &part.widen(widened), &mut chunk.samples[..q.len()]);
+        chunk.run(f, q.len());
+        q.copy_from_slice(&chunk.quaternions[..q.len()]);
+    }
 }
 
 /// The engine's side of the overhead measurement: [`Engine::update_batch`] of an [`Ahrs`] (NED)
@@ -1167,10 +1308,10 @@ pub fn bench_engine_ahrs(
 ) -> Result<f64, Error> {
     let n = dt.len();
     let inp = BatchIn {
-        gyr,
-        acc,
-        mag: Some(mag),
-        dt: Steps::Each(dt),
+        gyr: Values::F64(gyr),
+        acc: Values::F64(acc),
+        mag: Some(Values::F64(mag)),
+        dt: Steps::Each(Values::F64(dt)),
     };
     let mut out = BatchOut::default();
     new_ahrs(scalar, &AhrsSpec::default(), Frame::Ned)?.update_batch(&inp, &mut out);

@@ -531,7 +531,9 @@ pub fn dt_from_timestamps<'py>(
 /// checksum). `mode` says what is timed: `"converted"`, the library's batch path
 /// (`Estimator::update_batch`) over samples converted to `scalar` beforehand; `"f64"`, the same
 /// batch path fed from the f64 rows, the conversion (`sample_from_f64`, chunk by chunk) timed
-/// too; `"engine"`, the bindings' own batch loop (`Engine::update_batch`: conversion, the
+/// too; `"f64_all"`, as `"f64"` with the bias and the outcome of each sample written too
+/// (`Estimator::update_batch_into`, what the bindings ask of the library); `"engine"`, the
+/// bindings' own batch loop (`Engine::update_batch`: conversion, the
 /// replay's rules, the quaternion in f64, the bias and the flags; checksum 0) without the Python
 /// call.
 #[pyfunction]
@@ -550,11 +552,12 @@ pub fn _bench_rust_loop(
     let input = match mode {
         "converted" => Some(NativeInput::Converted),
         "f64" => Some(NativeInput::FromF64),
+        "f64_all" => Some(NativeInput::FromF64AllOutputs),
         "engine" => None,
         _ => {
             return Err(value_error(
                 "mode",
-                format!("expected 'converted', 'f64' or 'engine', got {mode:?}"),
+                format!("expected 'converted', 'f64', 'f64_all' or 'engine', got {mode:?}"),
             ))
         }
     };
