@@ -12,6 +12,9 @@ The rows (``attitude._attitude._bench_rust_loop`` times the Rust ones, GIL relea
 * "Rust update_batch, from f64": the same batch path fed from the same float64 rows the Python
   call gets, the conversion (``sample_from_f64``, 128 rows at a time) timed too. The fair
   baseline: what a Rust user with these arrays runs.
+* "Rust update_batch_into, from f64, all outputs": the same, the library writing each
+  sample's bias and outcome too (``Estimator::update_batch_into``, into a chunk's buffers):
+  exactly what the bindings ask of the library, without their conversion of the outputs.
 * "bindings' loop from Rust": the bindings' own batch (``Engine::update_batch``: conversion,
   the replay's step check, the quaternion in float64, the bias and the flags) called from
   Rust, outputs in memory written before: the difference to the Python row is the Python call.
@@ -48,18 +51,20 @@ def main(repeats=7):
     dt = attitude.dt_from_timestamps(d["t"])
     ts = float(np.median(dt))
     bench = attitude._attitude._bench_rust_loop
-    res = {"python": [], "rust": [], "rust_f64": [], "engine": []}
+    res = {"python": [], "rust": [], "rust_f64": [], "rust_all": [], "engine": []}
     for _ in range(repeats):
         res["python"].append(
             best(lambda: attitude.Ahrs(scalar="f32").update_batch(gyr, acc, mag, dt=dt), 1) / n
         )
         res["rust"].append(bench(gyr, acc, mag, dt, "f32", 1, "converted")[0])
         res["rust_f64"].append(bench(gyr, acc, mag, dt, "f32", 1, "f64")[0])
+        res["rust_all"].append(bench(gyr, acc, mag, dt, "f32", 1, "f64_all")[0])
         res["engine"].append(bench(gyr, acc, mag, dt, "f32", 1, "engine")[0])
-    py, rs, rf, en = (min(res[k]) for k in ("python", "rust", "rust_f64", "engine"))
+    py, rs, rf, ra, en = (min(res[k]) for k in ("python", "rust", "rust_f64", "rust_all", "engine"))
     rows = [
         ("Rust update_batch, converted", rs),
         ("Rust update_batch, from f64", rf),
+        ("Rust update_batch_into, all outputs", ra),
         ("bindings' loop from Rust", en),
         ("attitude.Ahrs f32 update_batch", py),
     ]
@@ -90,6 +95,7 @@ def main(repeats=7):
     over = lambda base: f"{100 * (py / base - 1):+.1f} %"
     print(f"update_batch over the Rust batch path from the same f64 rows: {over(rf)}")
     print(f"update_batch over the Rust batch path on converted samples: {over(rs)}")
+    print(f"update_batch over the Rust batch path with all outputs: {over(ra)}")
     print(f"update_batch over its own loop run from Rust: {over(en)}")
 
 
