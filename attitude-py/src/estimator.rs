@@ -1229,7 +1229,7 @@ pub fn bench_native_ahrs(
                     native_pass_from_f64(&mut f, &rows, &mut buffer, &mut widened, &mut out)?
                 }
                 NativeInput::FromF64AllOutputs => {
-                    native_pass_all_outputs(&mut f, &rows, &mut chunk, &mut widened, &mut out)
+                    native_pass_all_outputs(&mut f, &rows, &mut chunk, &mut widened, &mut out)?
                 }
             }
             let s = t0.elapsed().as_secs_f64() / n.max(1) as f64;
@@ -1273,8 +1273,8 @@ fn native_pass_from_f64<T: Real>(
 }
 
 /// The timed region of [`bench_native_ahrs`] from `f64` rows with every output: as
-/// [`native_pass_from_f64`], each chunk run by [`Chunk::run`] (the quaternion, the bias and
-/// the outcome of each sample into the chunk's buffers), its quaternions copied into `out`.
+/// [`native_pass_from_f64`], each chunk run by [`Estimator::update_batch_into`], the
+/// quaternions into `out`, the bias and the outcome of each sample into the chunk's buffers.
 #[inline(never)]
 fn native_pass_all_outputs<T: Real>(
     f: &mut Ahrs<T>,
@@ -1282,13 +1282,17 @@ fn native_pass_all_outputs<T: Real>(
     chunk: &mut Chunk<T>,
     widened: &mut Widened,
     out: &mut [Quaternion<T>],
-) {
+) -> Result<(), Error> {
     for (c, q) in out.chunks_mut(CHUNK).enumerate() {
-        let part = rows.rows(c * CHUNK, q.len());
-        convert_rows(f, &part.widen(widened), &mut chunk.samples[..q.len()]);
-        chunk.run(f, q.len());
-        q.copy_from_slice(&chunk.quaternions[..q.len()]);
+        let len = q.len();
+        let part = rows.rows(c * CHUNK, len);
+        convert_rows(f, &part.widen(widened), &mut chunk.samples[..len]);
+        let outputs = BatchOutput::new(q)
+            .with_biases(&mut chunk.biases[..len])
+            .with_outcomes(&mut chunk.outcomes[..len]);
+        f.update_batch_into(&chunk.samples[..len], outputs)?;
     }
+    Ok(())
 }
 
 /// The engine's side of the overhead measurement: [`Engine::update_batch`] of an [`Ahrs`] (NED)
