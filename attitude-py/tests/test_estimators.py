@@ -115,7 +115,24 @@ def test_float32_and_non_contiguous_inputs(piece):
         g32.astype(np.float64), a32.astype(np.float64), m32.astype(np.float64),
         dt=dt.astype(np.float32).astype(np.float64),
     )
-    assert np.array_equal(o32["quaternion"], o64["quaternion"])
+    for k in o64:
+        assert np.array_equal(o32[k], o64[k]), k
+    # float32 read as it is in every layout (strided, the other byte order, mixed with
+    # float64): the same outputs
+    wide32 = wide.astype(np.float32)
+    dt32 = dt.astype(np.float32)
+    strided = attitude.Ahrs(scalar="f32").update_batch(
+        wide32[:, 0:9:3], wide32[:, 1:9:3], wide32[:, 2:9:3], dt=dt32
+    )
+    swapped = attitude.Ahrs(scalar="f32").update_batch(
+        g32.astype(">f4"), a32, m32.astype(">f4"), dt=dt32.astype(">f4")
+    )
+    mixed = attitude.Ahrs(scalar="f32").update_batch(
+        g32, a32.astype(np.float64), m32, dt=dt32.astype(np.float64)
+    )
+    for o in (strided, swapped, mixed):
+        for k in o64:
+            assert np.array_equal(o[k], o64[k]), k
     # a constant dt
     c1 = attitude.Ahrs().update_batch(gyr[:50], acc[:50], mag[:50], dt=0.0035)
     c2 = attitude.Ahrs().update_batch(gyr[:50], acc[:50], mag[:50], dt=np.full(50, 0.0035))
