@@ -9,7 +9,7 @@
 
 use crate::classes::{dt_arg, parse_scalar, DtArg};
 use crate::convert::{array, data, err, matrix_out, rows, to_t, value_error, vec3, vector_in};
-use crate::estimator::Steps;
+use crate::estimator::Values;
 use crate::with_scalar;
 use attitude::ahrs::mag_calibration::{BlockOutcome, FieldNormCalibration, MagCalibrationEstimate};
 use attitude::calibration::ellipsoid::calibrate_ellipsoid;
@@ -176,19 +176,18 @@ pub fn gyro_aided<'py>(
     let (m, _) = rows(mag, "mag", 3, Some((n, "gyr")), false)?;
     let d = dt_arg(dt, n)?;
     let (g, m) = (data(&g, "gyr")?, data(&m, "mag")?);
-    let steps = match &d {
-        DtArg::Constant(x) => Steps::Constant(*x),
-        DtArg::Each(a) => Steps::Each(data(a, "dt")?),
-    };
-    let step = |k: usize| match steps {
-        Steps::Constant(x) => x,
-        Steps::Each(e) => e[k],
+    let steps: Vec<f64> = match &d {
+        DtArg::Constant(x) => vec![*x; n],
+        DtArg::Each(a) => match a.values("dt")? {
+            Values::F64(v) => v.to_vec(),
+            Values::F32(v) => v.iter().map(|&x| f64::from(x)).collect(),
+        },
     };
     let estimate = with_scalar!(s, T => {
         (|| -> Result<Estimate, Error> {
             let samples = (0..n)
                 .map(|k| {
-                    let dt = T::try_from_f64(step(k)).ok_or(Error::InvalidTimeStep)?;
+                    let dt = T::try_from_f64(steps[k]).ok_or(Error::InvalidTimeStep)?;
                     let (gk, mk) = (to_t::<T>(&g[3 * k..3 * k + 3])?, to_t::<T>(&m[3 * k..3 * k + 3])?);
                     Ok(GyroMagSample { gyr: [gk[0], gk[1], gk[2]], mag: [mk[0], mk[1], mk[2]], dt })
                 })
