@@ -138,6 +138,10 @@ struct Run<T> {
     acc: [Col<T>; 3],
     mag: [Col<T>; 3],
     dt: Col<T>,
+    /// The scale of the sample's rotated readings: `Δt rot_scale()` inside the block (its
+    /// terms of the block sums), `rot_scale()` for the block-end sample (as [`BlockEnd::new`]
+    /// rotates them).
+    kd: Col<T>,
     /// The block's duration with the sample.
     t: Col<T>,
     h: [Col<T>; 3],
@@ -178,6 +182,7 @@ impl<T: Real> Run<T> {
             acc: [z; 3],
             mag: [z; 3],
             dt: z,
+            kd: z,
             t: z,
             h: [z; 3],
             h2: z,
@@ -231,9 +236,11 @@ impl<T: Real> Run<T> {
             let t = t_prev + dt;
             (r.dt[j], r.t[j], n) = (dt, t, j + 1);
             if !(t + dt * T::HALF < c.interval) {
+                r.kd[j] = rot_scale();
                 ends_block = true;
                 break;
             }
+            r.kd[j] = dt * rot_scale::<T>();
             t_prev = t;
         }
         (r.n, r.ends_block, r.with_mag) = (n, ends_block, MAG);
@@ -283,13 +290,13 @@ impl<T: Real> Run<T> {
         }
     }
 
-    /// The rotated readings and the rest test's deviations (independent samples).
+    /// The rotated readings, times `kd`, and the rest test's deviations (independent samples).
     #[inline(always)]
     fn rotations<const MAG: bool>(&mut self, s: &State<T>) {
         for k in 0..self.groups() {
             lanes!(l, {
                 let j = LANES * k + l;
-                let kd = self.dt[j] * rot_scale::<T>();
+                let kd = self.kd[j];
                 let a = qrot(&get(&self.q, j), &scale3(&get(&self.acc, j), kd));
                 put(&mut self.a_i, j, &a);
             });
@@ -298,7 +305,7 @@ impl<T: Real> Run<T> {
             for k in 0..self.groups() {
                 lanes!(l, {
                     let j = LANES * k + l;
-                    let kd = self.dt[j] * rot_scale::<T>();
+                    let kd = self.kd[j];
                     let m = qrot(&get(&self.q, j), &scale3(&get(&self.mag, j), kd));
                     put(&mut self.m_i, j, &m);
                 });
@@ -379,9 +386,9 @@ impl<T: Real> Ahrs<T> {
         }
         let c = &self.c;
         let still = self.s.blk_still && r.dev_g[j] < c.rest_th_gyr2 && r.dev_a[j] < c.rest_th_acc2;
-        let mag = r.with_mag.then(|| get(&r.mag, j));
-        let (gyr, acc, q) = (get(&r.gyr, j), get(&r.acc, j), get(&r.q, j));
-        BlockEnd::new(&gyr, &acc, mag.as_ref(), r.dt[j], r.t[j], q, still)
+        let mag_n = r.with_mag.then(|| get(&r.m_i, j));
+        let (gyr, a_n, q) = (get(&r.gyr, j), get(&r.a_i, j), get(&r.q, j));
+        BlockEnd::from_rotated(&gyr, a_n, mag_n, r.dt[j], r.t[j], q, still)
     }
 
     /// The block sums of the run's first `n_in` samples (those inside the block), sample after

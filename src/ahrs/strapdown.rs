@@ -47,11 +47,26 @@ impl<T: Real> BlockEnd<T> {
     ) -> Option<Self> {
         let a_n = qrot(&q, &scale3(acc, rot_scale()));
         let m_n = mag.map(|m| qrot(&q, &scale3(m, rot_scale())));
-        let mi = m_n.unwrap_or([T::one(); 3]);
+        Self::from_rotated(gyr, a_n, m_n, dt, t, q, still)
+    }
+
+    /// [`BlockEnd::new`] with the readings already rotated by `q` (`q a q*` and `q m q*`, times
+    /// `rot_scale()`).
+    #[inline(always)]
+    pub(super) fn from_rotated(
+        gyr: &V<T>,
+        a_n: V<T>,
+        mag_n: Option<V<T>>,
+        dt: T,
+        t: T,
+        q: Q<T>,
+        still: bool,
+    ) -> Option<Self> {
+        let mi = mag_n.unwrap_or([T::one(); 3]);
         sum_valid(&sums_to_check(&a_n, &mi)).then_some(BlockEnd {
             gyr: *gyr,
             a_n,
-            mag_n: m_n,
+            mag_n,
             dt,
             t,
             q,
