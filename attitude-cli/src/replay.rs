@@ -276,13 +276,28 @@ impl fmt::Display for Summary {
 ///
 /// # Errors
 /// A [`ReplayError`] for a malformed file or an I/O error; rejected samples are not errors.
-pub fn run<R: Read, W: Write>(input: R, out: W, opts: &Options) -> Result<Summary, ReplayError> {
+pub fn run<R: Read, W: Write>(
+    mut input: R,
+    mut out: W,
+    opts: &Options,
+) -> Result<Summary, ReplayError> {
+    run_any(&mut input, &mut out, opts)
+}
+
+/// [`run`] through trait objects: the estimators are instantiated once, here, for every
+/// reader and writer type its callers use (the binary and the tests do not compile their own
+/// copies).
+fn run_any(
+    input: &mut dyn Read,
+    out: &mut dyn Write,
+    opts: &Options,
+) -> Result<Summary, ReplayError> {
     match opts.scalar {
-        ScalarKind::F64 => run_typed::<f64, R, W>(input, out, opts),
-        ScalarKind::F32 => run_typed::<f32, R, W>(input, out, opts),
-        ScalarKind::I8F24 => run_typed::<I8F24, R, W>(input, out, opts),
-        ScalarKind::I16F16 => run_typed::<I16F16, R, W>(input, out, opts),
-        ScalarKind::I16F48 => run_typed::<I16F48, R, W>(input, out, opts),
+        ScalarKind::F64 => run_typed::<f64>(input, out, opts),
+        ScalarKind::F32 => run_typed::<f32>(input, out, opts),
+        ScalarKind::I8F24 => run_typed::<I8F24>(input, out, opts),
+        ScalarKind::I16F16 => run_typed::<I16F16>(input, out, opts),
+        ScalarKind::I16F48 => run_typed::<I16F48>(input, out, opts),
     }
 }
 
@@ -332,9 +347,9 @@ pub fn enu(q: [f64; 4]) -> [f64; 4] {
     }
 }
 
-fn run_typed<T: Real, R: Read, W: Write>(
-    input: R,
-    mut out: W,
+fn run_typed<T: Real>(
+    input: &mut dyn Read,
+    mut out: &mut dyn Write,
     opts: &Options,
 ) -> Result<Summary, ReplayError> {
     let mut rows = SampleReader::new(input)?;
