@@ -1,13 +1,15 @@
 //! Every call the tools make into the library's estimators goes through [`Estimator`], a thin
-//! owner of a `Box<dyn attitude::Estimator<T>>`: [`Ahrs`] or the [`ComplementaryFilter`], with
-//! the outputs in f64 and readings in their own units converted by the estimator itself
-//! ([`attitude::Estimator::sample_from_f64`]).
+//! owner of [`Ahrs`] or the [`ComplementaryFilter`], with the outputs in f64 and readings in
+//! their own units converted by the estimator itself ([`attitude::Estimator::sample_from_f64`]).
+//! It holds the two in an enum, not as a `dyn attitude::Estimator`: a trait object's vtable
+//! would compile every method of the trait for every scalar type, the batch updates that the
+//! tools never call among them.
 
 use attitude::ahrs::{Ahrs, AhrsConfig};
 use attitude::filter::{ComplementaryFilter, Config};
 use attitude::integrate::Exponential;
 use attitude::so3::{Matrix3, Vector3};
-use attitude::{Error, Real, Status};
+use attitude::{Error, Estimator as Trait, Real, Status};
 
 /// The online gyroscope calibration's estimate in f64 (see
 /// [`attitude::ahrs::gyro_calibration::GyroCalibrationEstimate`]).
@@ -46,7 +48,43 @@ impl std::fmt::Display for GyroCalibration {
 }
 
 /// One of the library's estimators, in the scalar type `T`.
-pub struct Estimator<T: Real>(Box<dyn attitude::Estimator<T>>);
+pub struct Estimator<T: Real>(Inner<T>);
+
+/// The estimators [`Estimator`] can own (boxed: `Ahrs`'s state is large).
+enum Inner<T: Real> {
+    Ahrs(Box<Ahrs<T>>),
+    Complementary(Box<ComplementaryFilter<T, Exponential>>),
+}
+
+/// `$body` with `$estimator` bound to a reference to the estimator `$inner` holds (`&` or
+/// `&mut`, as `$inner` is); the body calls the trait's methods by their full path, as a trait
+/// object would (the estimators have inherent methods of the same names).
+macro_rules! with_estimator {
+    (&mut $inner:expr, $estimator:ident => $body:expr) => {
+        match &mut $inner {
+            Inner::Ahrs(boxed) => {
+                let $estimator = &mut **boxed;
+                $body
+            }
+            Inner::Complementary(boxed) => {
+                let $estimator = &mut **boxed;
+                $body
+            }
+        }
+    };
+    (&$inner:expr, $estimator:ident => $body:expr) => {
+        match &$inner {
+            Inner::Ahrs(boxed) => {
+                let $estimator = &**boxed;
+                $body
+            }
+            Inner::Complementary(boxed) => {
+                let $estimator = &**boxed;
+                $body
+            }
+        }
+    };
+}
 
 /// The value the default `Ahrs` takes for the accelerometer at rest (m/s²): what a unit
 /// specific-force direction is scaled by to read as an accelerometer.
@@ -54,7 +92,7 @@ pub fn ahrs_gravity() -> f64 {
     AhrsConfig::default().gravity
 }
 
-impl<T: Real + 'static> Estimator<T> {
+impl<T: Real> Estimator<T> {
     /// [`Ahrs`] with [`AhrsConfig::default()`].
     ///
     /// # Errors
@@ -79,7 +117,7 @@ impl<T: Real + 'static> Estimator<T> {
     /// # Errors
     /// The configuration's error.
     pub fn ahrs_with_config(config: &AhrsConfig) -> Result<Self, Error> {
-        Ok(Estimator(Box::new(Ahrs::<T>::new(config)?)))
+        Ok(Estimator(Inner::Ahrs(Box::new(Ahrs::<T>::new(config)?))))
     }
 
     /// The complementary filter with `config`.
@@ -87,9 +125,9 @@ impl<T: Real + 'static> Estimator<T> {
     /// # Errors
     /// The configuration's error.
     pub fn complementary(config: Config<T>) -> Result<Self, Error> {
-        Ok(Estimator(Box::new(
+        Ok(Estimator(Inner::Complementary(Box::new(
             ComplementaryFilter::<T, Exponential>::new(config)?,
-        )))
+        ))))
     }
 
     /// One update from readings in their own units: gyroscope (rad/s), accelerometer (m/s² for
@@ -105,8 +143,10 @@ impl<T: Real + 'static> Estimator<T> {
         mag: Option<[f64; 3]>,
         dt: f64,
     ) -> Result<Status, Error> {
-        let sample = self.0.sample_from_f64(gyro, acc, mag, dt);
-        self.0.update_sample(&sample)
+        with_estimator!(&mut self.0, e => {
+            let sample = Trait::sample_from_f64(e, gyro, acc, mag, dt);
+            Trait::update_sample(e, &sample)
+        })
     }
 
     /// One update with readings already in `T` (the course trajectory's exact values).
@@ -121,28 +161,30 @@ impl<T: Real + 'static> Estimator<T> {
         dt: T,
     ) -> Result<Status, Error> {
         let array = |x: Vector3<T>| [x[0], x[1], x[2]];
-        self.0.update(array(gyro), array(acc), mag.map(array), dt)
+        with_estimator!(&mut self.0, e => Trait::update(e, array(gyro), array(acc), mag.map(array), dt))
     }
 
     /// The attitude quaternion `[w, x, y, z]`, body → NED, `w ≥ 0`.
     pub fn quaternion(&self) -> [f64; 4] {
-        self.0.quaternion().to_array().map(|c| c.to_f64())
+        with_estimator!(&self.0, e => Trait::quaternion(e))
+            .to_array()
+            .map(|c| c.to_f64())
     }
 
     /// The DCM `R = C_b←n`.
     pub fn dcm(&self) -> Matrix3<f64> {
-        self.0.dcm().map(|x| x.to_f64())
+        with_estimator!(&self.0, e => Trait::dcm(e)).map(|x| x.to_f64())
     }
 
     /// Yaw, pitch and roll in degrees.
     pub fn euler_degrees(&self) -> [f64; 3] {
-        self.0.euler().to_degrees_f64()
+        with_estimator!(&self.0, e => Trait::euler(e)).to_degrees_f64()
     }
 
     /// The online gyroscope calibration's estimate in f64 (`Ahrs` only): the correction matrix
     /// applied, the estimate of `E` and its standard deviations (fractions).
     pub fn gyro_calibration(&self) -> Option<GyroCalibration> {
-        let e = self.0.gyro_calibration()?;
+        let e = with_estimator!(&self.0, e => Trait::gyro_calibration(e))?;
         let f = |m: [[T; 3]; 3]| m.map(|r| r.map(|x| x.to_f64()));
         Some(GyroCalibration {
             correction: f(e.correction),
@@ -154,6 +196,6 @@ impl<T: Real + 'static> Estimator<T> {
 
     /// The gyroscope bias estimate (rad/s).
     pub fn bias(&self) -> [f64; 3] {
-        self.0.bias().map(|x| x.to_f64())
+        with_estimator!(&self.0, e => Trait::bias(e)).map(|x| x.to_f64())
     }
 }
