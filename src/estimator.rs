@@ -315,8 +315,10 @@ pub trait Estimator<T: Real> {
 
 /// Where a batch ([`Estimator::update_batch_into`]) writes its outputs: one element per
 /// sample in each slice, the orientation always, the bias estimate and the outcome when asked
-/// for (`None`: not written, and not computed where the estimator can skip them).
+/// for (`None`: not written, and not computed where the estimator can skip them). Built with
+/// [`BatchOutput::new`] and the `with_` methods (`#[non_exhaustive]`: outputs may be added).
 #[derive(Debug)]
+#[non_exhaustive]
 pub struct BatchOutput<'a, T> {
     /// The orientation after each sample (body → NED, `w ≥ 0`; the previous one for a
     /// rejected sample).
