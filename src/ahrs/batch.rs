@@ -1,7 +1,8 @@
 //! The [`Estimator`] interface of [`Ahrs`], and its batch path.
 //!
-//! `update_batch_into` (and so `update_batch`) takes the samples run by run: a run is the samples of the current
-//! correction block (up to [`RUN`] of them) and ends with the sample that completes the block.
+//! `update_batch_into` (and so `update_batch`) takes the samples run by run: a run is the
+//! samples of the current correction block (up to [`RUN`] of them) and ends with the sample that
+//! completes the block.
 //! Its samples are copied into columns (one array per quantity, a value per sample), and each
 //! step of the per-sample path runs over the whole run before the next: the gyroscope steps
 //! `exp(h)`, the orientation chain `q ← (q ⊗ exp(h)) f(q)` (the only part where a sample waits
