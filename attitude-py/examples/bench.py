@@ -15,11 +15,17 @@ The rows (``attitude._attitude._bench_rust_loop`` times the Rust ones, GIL relea
 * "Rust update_batch_into, from f64, all outputs": the same, the library writing each
   sample's bias and outcome too (``Estimator::update_batch_into``, into a chunk's buffers):
   exactly what the bindings ask of the library, without their conversion of the outputs.
-* "bindings' loop from Rust": the bindings' own batch (``Engine::update_batch``: conversion,
-  the replay's step check, the quaternion in float64, the bias and the flags) called from
-  Rust, outputs in memory written before: the difference to the Python row is the Python call.
+* "Rust program, fresh outputs": what a Rust program replaying this recording from these f64
+  arrays runs to get the outputs the Python call returns: the rows converted and collected
+  into a vector of samples, one ``update_batch_into`` into vectors of quaternions, biases and
+  outcomes, all allocated in the timed region (fresh memory, as the Python call's outputs).
+* "bindings' loop from Rust": the bindings' own batch (``Engine::update_batch_f32``:
+  conversion, the replay's step check, the quaternion, the bias and the flags in float32, the
+  default dtype of scalar="f32") called from Rust, outputs in memory written before: the
+  difference to the Python row is the Python call. "..., float64 outputs": the same with
+  ``dtype="float64"``.
 * "attitude.Ahrs f32 update_batch": the whole call from Python (argument checks, the batch,
-  the output arrays).
+  the output arrays), in the default dtype (float32); "..., dtype=float64": float64 outputs.
 
 Each figure is the fastest of REPEATS passes (default 7), interleaved so all see the same
 machine load; the imufusion loop (with ``compare.py``'s settings) runs REPEATS // 3 passes.
@@ -51,22 +57,35 @@ def main(repeats=7):
     dt = attitude.dt_from_timestamps(d["t"])
     ts = float(np.median(dt))
     bench = attitude._attitude._bench_rust_loop
-    res = {"python": [], "rust": [], "rust_f64": [], "rust_all": [], "engine": []}
+    keys = (
+        "python", "python_f64", "rust", "rust_f64", "rust_all", "rust_fresh", "engine", "engine_f64"
+    )
+    res = {k: [] for k in keys}
     for _ in range(repeats):
-        res["python"].append(
-            best(lambda: attitude.Ahrs(scalar="f32").update_batch(gyr, acc, mag, dt=dt), 1) / n
-        )
-        res["rust"].append(bench(gyr, acc, mag, dt, "f32", 1, "converted")[0])
-        res["rust_f64"].append(bench(gyr, acc, mag, dt, "f32", 1, "f64")[0])
-        res["rust_all"].append(bench(gyr, acc, mag, dt, "f32", 1, "f64_all")[0])
-        res["engine"].append(bench(gyr, acc, mag, dt, "f32", 1, "engine")[0])
-    py, rs, rf, ra, en = (min(res[k]) for k in ("python", "rust", "rust_f64", "rust_all", "engine"))
+        for key, dtype in (("python", None), ("python_f64", "float64")):
+            call = lambda: attitude.Ahrs(scalar="f32", dtype=dtype).update_batch(
+                gyr, acc, mag, dt=dt
+            )
+            res[key].append(best(call, 1) / n)
+        for key, mode in (
+            ("rust", "converted"),
+            ("rust_f64", "f64"),
+            ("rust_all", "f64_all"),
+            ("rust_fresh", "fresh"),
+            ("engine", "engine"),
+            ("engine_f64", "engine_f64"),
+        ):
+            res[key].append(bench(gyr, acc, mag, dt, "f32", 1, mode)[0])
+    py, py64, rs, rf, ra, rfr, en, en64 = (min(res[k]) for k in keys)
     rows = [
         ("Rust update_batch, converted", rs),
         ("Rust update_batch, from f64", rf),
         ("Rust update_batch_into, all outputs", ra),
+        ("Rust program, fresh outputs", rfr),
         ("bindings' loop from Rust", en),
+        ("bindings' loop, float64 outputs", en64),
         ("attitude.Ahrs f32 update_batch", py),
+        ("..., dtype=float64", py64),
     ]
     try:
         import vqf
@@ -89,14 +108,17 @@ def main(repeats=7):
         print("imufusion not installed: skipped")
     print(f"{n} samples, fastest of {repeats} passes")
     head = f"{'ns/sample':>10} {'/ converted':>12} {'/ from f64':>11} {'/ update_batch':>15}"
-    print(f"{'':34} {head}")
+    print(f"{'':36} {head}")
     for name, s in rows:
-        print(f"{name:34} {s * 1e9:10.1f} {s / rs:12.3f} {s / rf:11.3f} {s / py:15.3f}")
-    over = lambda base: f"{100 * (py / base - 1):+.1f} %"
-    print(f"update_batch over the Rust batch path from the same f64 rows: {over(rf)}")
-    print(f"update_batch over the Rust batch path on converted samples: {over(rs)}")
-    print(f"update_batch over the Rust batch path with all outputs: {over(ra)}")
-    print(f"update_batch over its own loop run from Rust: {over(en)}")
+        print(f"{name:36} {s * 1e9:10.1f} {s / rs:12.3f} {s / rf:11.3f} {s / py:15.3f}")
+    over = lambda t, base: f"{100 * (t / base - 1):+.1f} %"
+    print(f"update_batch over the Rust batch path from the same f64 rows: {over(py, rf)}")
+    print(f"update_batch over the Rust batch path on converted samples: {over(py, rs)}")
+    print(f"update_batch over the Rust batch path with all outputs: {over(py, ra)}")
+    print(f"update_batch over a Rust program writing the same outputs: {over(py, rfr)}")
+    print(f"update_batch over its own loop run from Rust: {over(py, en)}")
+    print(f"update_batch, dtype=float64, over the batch path from f64 rows: {over(py64, rf)}")
+    print(f"update_batch, dtype=float64, over its own loop run from Rust: {over(py64, en64)}")
 
 
 if __name__ == "__main__":

@@ -2,11 +2,12 @@
 //! [`crate::estimator::Engine`]).
 
 use crate::convert::{
-    array, batch_array, batch_rows, bool_array, data, err, float_array, value_error, BatchArray,
+    array, batch_array, batch_rows, bool_array, data, err, float_array, output_type, typed_array,
+    value_error, BatchArray,
 };
 use crate::estimator::{
     new_ahrs, new_complementary, AhrsSpec, BatchIn, BatchOut, CfSpec, ConfigError, Engine, Frame,
-    Sample, ScalarKind, StatusValue, Steps, Value, AHRS_KEYWORDS, CF_KEYWORDS,
+    OutputType, Sample, ScalarKind, StatusValue, Steps, Value, AHRS_KEYWORDS, CF_KEYWORDS,
 };
 use numpy::PyUntypedArrayMethods;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -136,6 +137,8 @@ struct Core {
     engine: Box<dyn Engine>,
     scalar: ScalarKind,
     frame: Frame,
+    /// The dtype of the estimate arrays (`update_batch`'s, `quaternion`, `euler`, `bias`).
+    output: OutputType,
 }
 
 /// `dt` of a batch: a float or an `(N,)` array.
@@ -160,6 +163,22 @@ pub(crate) fn dt_arg<'py>(dt: &Bound<'py, PyAny>, n: usize) -> PyResult<DtArg<'p
         ));
     }
     Ok(DtArg::Each(a))
+}
+
+/// `update_batch`'s dict of arrays from the batch's `n` outputs (no copy).
+fn batch_dict<F: numpy::Element>(
+    py: Python<'_>,
+    out: BatchOut<F>,
+    n: usize,
+) -> PyResult<Bound<'_, PyDict>> {
+    let dict = PyDict::new(py);
+    let quaternion = out.quaternion.into_flattened();
+    dict.set_item("quaternion", array(py, quaternion, &[n, 4])?)?;
+    dict.set_item("bias", array(py, out.bias.into_flattened(), &[n, 3])?)?;
+    dict.set_item("rest", bool_array(py, out.rest))?;
+    dict.set_item("mag_disturbed", bool_array(py, out.mag_disturbed))?;
+    dict.set_item("rejected", bool_array(py, out.rejected))?;
+    Ok(dict)
 }
 
 impl Core {
@@ -220,17 +239,19 @@ impl Core {
             mag: inp_m,
             dt: steps,
         };
-        let mut out = BatchOut::default();
         let engine = &mut self.engine;
-        py.allow_threads(|| engine.update_batch(&inp, &mut out));
-        let dict = PyDict::new(py);
-        let quaternion = out.quaternion.into_flattened();
-        dict.set_item("quaternion", array(py, quaternion, &[n, 4])?)?;
-        dict.set_item("bias", array(py, out.bias.into_flattened(), &[n, 3])?)?;
-        dict.set_item("rest", bool_array(py, out.rest))?;
-        dict.set_item("mag_disturbed", bool_array(py, out.mag_disturbed))?;
-        dict.set_item("rejected", bool_array(py, out.rejected))?;
-        Ok(dict)
+        match self.output {
+            OutputType::F64 => {
+                let mut out = BatchOut::<f64>::default();
+                py.allow_threads(|| engine.update_batch(&inp, &mut out));
+                batch_dict(py, out, n)
+            }
+            OutputType::F32 => {
+                let mut out = BatchOut::<f32>::default();
+                py.allow_threads(|| engine.update_batch_f32(&inp, &mut out));
+                batch_dict(py, out, n)
+            }
+        }
     }
 
     fn status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -274,7 +295,8 @@ macro_rules! common_methods {
             /// sample (and to the Rust replay tool).
             ///
             /// Returns a dict of arrays: "quaternion" (N, 4) and "bias" (N, 3), the estimate
-            /// after each sample; "rest", "mag_disturbed" and "rejected" (N,) bool. A rejected
+            /// after each sample in the estimator's `dtype`; "rest", "mag_disturbed" and
+            /// "rejected" (N,) bool. A rejected
             /// sample never raises: it is flagged, leaves the state unchanged and gets the
             /// current estimate. ValueError (naming the argument) for a wrong shape, dtype or
             /// length.
@@ -290,25 +312,35 @@ macro_rules! common_methods {
                 self.core.update_batch(py, gyr, acc, mag, dt)
             }
 
-            /// The orientation quaternion [w, x, y, z] (w >= 0), float64, shape (4,): sensor ->
-            /// NED (frame="ned") or sensor -> ENU (frame="enu", BROAD's q_ES).
+            /// The orientation quaternion [w, x, y, z] (w >= 0), shape (4,), in the estimator's
+            /// `dtype`: sensor -> NED (frame="ned") or sensor -> ENU (frame="enu", BROAD's q_ES).
             #[getter]
             fn quaternion<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-                array(py, self.core.engine.quaternion().to_vec(), &[4])
+                let q = self.core.engine.quaternion();
+                typed_array(py, &q, &[4], self.core.output)
             }
 
             /// Euler angles 3-2-1 [yaw, pitch, roll] in radians of the NED orientation, shape
-            /// (3,) (at gimbal lock yaw is 0).
+            /// (3,), in the estimator's `dtype` (at gimbal lock yaw is 0).
             #[getter]
             fn euler<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
                 let e = self.core.engine.euler().map_err(err)?;
-                array(py, e.to_vec(), &[3])
+                typed_array(py, &e, &[3], self.core.output)
             }
 
-            /// The gyroscope bias estimate (rad/s, sensor frame), shape (3,).
+            /// The gyroscope bias estimate (rad/s, sensor frame), shape (3,), in the
+            /// estimator's `dtype`.
             #[getter]
             fn bias<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-                array(py, self.core.engine.bias().to_vec(), &[3])
+                let b = self.core.engine.bias();
+                typed_array(py, &b, &[3], self.core.output)
+            }
+
+            /// The NumPy dtype of the estimate arrays, 'float32' or 'float64' (the
+            /// constructor's `dtype`; by default float32 for scalar='f32', float64 otherwise).
+            #[getter]
+            fn dtype(&self) -> &'static str {
+                self.core.output.name()
             }
 
             /// The status of the last accepted update, as a dict.
@@ -342,6 +374,12 @@ macro_rules! common_methods {
 /// 'i16f48'). The quaternions are sensor -> NED (frame='ned') or sensor -> ENU (frame='enu',
 /// BROAD's convention).
 ///
+/// `dtype` is the NumPy type of the estimate arrays (update_batch's quaternion and bias, the
+/// quaternion, euler and bias properties): None, the estimator's own precision (float32 for
+/// scalar='f32', whose values a float32 holds exactly, in the ENU frame each rounded once from
+/// the frame change computed in float64; float64 for the other types), or 'float32' /
+/// 'float64' (anything numpy.dtype takes).
+///
 /// Configuration keywords: the fields of the Rust `AhrsConfig`, in SI units, with its defaults
 /// (gravity=9.81, tau_acc=3.0, tau_mag=9.0, mag_min_rate=pi/2, rest_th_gyr=2 deg/s,
 /// rest_th_acc=0.5/9.81, rest_filter_tau=0.5, rest_min_time=1.5, tau_bias_rest=3.0,
@@ -365,9 +403,15 @@ pub struct PyAhrs {
 #[pymethods]
 impl PyAhrs {
     #[new]
-    #[pyo3(signature = (scalar="f64", frame="ned", **config))]
-    fn new(scalar: &str, frame: &str, config: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+    #[pyo3(signature = (scalar="f64", frame="ned", dtype=None, **config))]
+    fn new(
+        scalar: &str,
+        frame: &str,
+        dtype: Option<&Bound<'_, PyAny>>,
+        config: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
         let (scalar, frame) = (parse_scalar(scalar)?, parse_frame(frame)?);
+        let output = output_type(dtype, scalar)?;
         let mut spec = AhrsSpec::default();
         apply_config(config, AHRS_KEYWORDS, |n, v| spec.set(n, v))?;
         let engine = new_ahrs(scalar, &spec, frame).map_err(err)?;
@@ -376,6 +420,7 @@ impl PyAhrs {
                 engine,
                 scalar,
                 frame,
+                output,
             },
             spec,
         })
@@ -442,9 +487,10 @@ impl PyAhrs {
 
     fn __repr__(&self) -> String {
         format!(
-            "attitude.Ahrs(scalar={:?}, frame={:?})",
+            "attitude.Ahrs(scalar={:?}, frame={:?}, dtype={:?})",
             self.core.scalar.name(),
-            frame_name(self.core.frame)
+            frame_name(self.core.frame),
+            self.core.output.name()
         )
     }
 }
@@ -454,6 +500,7 @@ common_methods!(PyAhrs);
 /// Mahony's explicit complementary filter as the UCSC ECE 167 course writes it (exponential
 /// integrator), in the scalar type `scalar`. preset='default' is for a real IMU (specific
 /// force, dip from the data, TRIAD start); preset='course' reproduces the course lab.
+/// `dtype` as for Ahrs.
 ///
 /// Configuration keywords (the fields of the Rust `Config`, overriding the preset): kp_acc,
 /// ki_acc, kp_mag, ki_mag (gains, 1/s and 1/s^2), acc_reference, mag_reference (3-vectors in
@@ -470,14 +517,16 @@ pub struct PyComplementary {
 #[pymethods]
 impl PyComplementary {
     #[new]
-    #[pyo3(signature = (scalar="f64", frame="ned", preset="default", **config))]
+    #[pyo3(signature = (scalar="f64", frame="ned", preset="default", dtype=None, **config))]
     fn new(
         scalar: &str,
         frame: &str,
         preset: &str,
+        dtype: Option<&Bound<'_, PyAny>>,
         config: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let (scalar, frame) = (parse_scalar(scalar)?, parse_frame(frame)?);
+        let output = output_type(dtype, scalar)?;
         let mut spec = CfSpec {
             course: match preset {
                 "default" => false,
@@ -498,6 +547,7 @@ impl PyComplementary {
                 engine,
                 scalar,
                 frame,
+                output,
             },
             spec,
         })
@@ -515,14 +565,15 @@ impl PyComplementary {
 
     fn __repr__(&self) -> String {
         format!(
-            "attitude.ComplementaryFilter(scalar={:?}, frame={:?}, preset={:?})",
+            "attitude.ComplementaryFilter(scalar={:?}, frame={:?}, preset={:?}, dtype={:?})",
             self.core.scalar.name(),
             frame_name(self.core.frame),
             if self.spec.course {
                 "course"
             } else {
                 "default"
-            }
+            },
+            self.core.output.name()
         )
     }
 }

@@ -1,7 +1,7 @@
 //! Python ↔ Rust conversions: the error mapping, array validation (shape, dtype, length, each
 //! message naming the argument) and array outputs.
 
-use crate::estimator::Values;
+use crate::estimator::{OutputType, ScalarKind, Values};
 use attitude::so3::{Matrix3, Vector3};
 use attitude::{Error, Real};
 use numpy::{
@@ -250,10 +250,51 @@ pub fn matrix_out<T: Real>(m: &Matrix3<T>) -> Vec<f64> {
         .collect()
 }
 
-/// A flat `f64` vector as an array of `shape`.
-pub fn array<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+/// A flat vector (float64 or float32) as an array of `shape`, without a copy.
+pub fn array<'py, F: numpy::Element>(
+    py: Python<'py>,
+    v: Vec<F>,
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyAny>> {
     let a = PyArray1::from_vec(py, v);
     Ok(a.reshape(shape.to_vec())?.into_any())
+}
+
+/// `f64` values as an array of `shape` in the output type `t` (float32: each value rounded).
+pub fn typed_array<'py>(
+    py: Python<'py>,
+    v: &[f64],
+    shape: &[usize],
+    t: OutputType,
+) -> PyResult<Bound<'py, PyAny>> {
+    match t {
+        OutputType::F64 => array(py, v.to_vec(), shape),
+        OutputType::F32 => array(py, v.iter().map(|&x| x as f32).collect(), shape),
+    }
+}
+
+/// The output type named by a `dtype` argument: `None`, the default of `scalar`
+/// ([`OutputType::default_for`]); otherwise anything `numpy.dtype` takes that names float32
+/// or float64 (`"float32"`, `numpy.float64`, a dtype). ValueError naming `dtype` otherwise.
+pub fn output_type(dtype: Option<&Bound<'_, PyAny>>, scalar: ScalarKind) -> PyResult<OutputType> {
+    let Some(obj) = dtype.filter(|d| !d.is_none()) else {
+        return Ok(OutputType::default_for(scalar));
+    };
+    let py = obj.py();
+    let refused = || {
+        value_error(
+            "dtype",
+            format!("expected None, 'float32' or 'float64', got {obj}"),
+        )
+    };
+    let name = py
+        .import("numpy")?
+        .getattr("dtype")?
+        .call1((obj,))
+        .and_then(|d| d.getattr("name"))
+        .map_err(|_| refused())?;
+    let name: String = name.extract().map_err(|_| refused())?;
+    OutputType::parse(&name).ok_or_else(refused)
 }
 
 /// A `bool` array.

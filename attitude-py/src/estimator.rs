@@ -11,7 +11,10 @@
 //!    out of the type's range counts as absent for that sample, and the status says so);
 //! 3. the estimator's `update`, with its own gap rule (`max_dt`);
 //! 4. the output quaternion is the estimator's (`w ≥ 0`) converted to `f64`, and in the ENU frame
-//!    `q_EN ⊗ q` computed in `f64` by the replay's formula ([`enu`]).
+//!    `q_EN ⊗ q` computed in `f64` by the replay's formula ([`enu`]);
+//! 5. the outputs handed to NumPy in the estimator's output type ([`OutputType`]): float64,
+//!    exactly the replay's values, or float32, each of them rounded once (exact for an `f32`
+//!    estimator in the NED frame).
 //!
 //! A rejected sample leaves the state untouched and keeps the previous estimate and flags.
 
@@ -651,16 +654,76 @@ enum RowSteps<'a> {
     Each(&'a [f64]),
 }
 
-/// The outputs of a batch: [`Engine::update_batch`] appends one row per sample. Vectors, not
-/// slices, so the Python call hands fresh memory to NumPy without zeroing it first
-/// (`Vec::with_capacity`, filled by `extend` from iterators of known length, then
+/// A floating type the Python outputs come in: NumPy's float32 or float64
+/// ([`Engine::output_type`] names the default of each estimator).
+pub trait OutputFloat: Copy + Send + 'static {
+    /// `x` rounded to this type (exact for `f64`, and for any value an `f32` holds).
+    fn from_f64(x: f64) -> Self;
+}
+
+impl OutputFloat for f32 {
+    #[inline(always)]
+    fn from_f64(x: f64) -> f32 {
+        x as f32
+    }
+}
+
+impl OutputFloat for f64 {
+    #[inline(always)]
+    fn from_f64(x: f64) -> f64 {
+        x
+    }
+}
+
+/// The floating type of an estimator's outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputType {
+    /// NumPy float32.
+    F32,
+    /// NumPy float64.
+    F64,
+}
+
+impl OutputType {
+    /// The default for `scalar`: float32 for `f32`, whose every output value a float32 holds
+    /// exactly in the NED frame (in the ENU frame, the frame change computed in `f64` rounded
+    /// once), and float64 for the other types (`f64` and the fixed-point types, whose values
+    /// need more than the 24 significant bits of a float32).
+    pub fn default_for(scalar: ScalarKind) -> Self {
+        match scalar {
+            ScalarKind::F32 => OutputType::F32,
+            ScalarKind::F64 | ScalarKind::I8F24 | ScalarKind::I16F48 => OutputType::F64,
+        }
+    }
+
+    /// Parses NumPy's dtype name, `"float32" | "float64"`.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "float32" => Some(OutputType::F32),
+            "float64" => Some(OutputType::F64),
+            _ => None,
+        }
+    }
+
+    /// NumPy's name of the type.
+    pub fn name(self) -> &'static str {
+        match self {
+            OutputType::F32 => "float32",
+            OutputType::F64 => "float64",
+        }
+    }
+}
+
+/// The outputs of a batch in the float type `F`: [`Engine::update_batch`] appends one row per
+/// sample. Vectors, not slices, so the Python call hands fresh memory to NumPy without zeroing
+/// it first (`Vec::with_capacity`, filled by `extend` from iterators of known length, then
 /// `Vec::into_flattened` and `PyArray::from_vec`, neither of which copies).
-#[derive(Debug, Default)]
-pub struct BatchOut {
+#[derive(Debug)]
+pub struct BatchOut<F> {
     /// Quaternions, `N`.
-    pub quaternion: Vec<[f64; 4]>,
+    pub quaternion: Vec<[F; 4]>,
     /// Bias estimates, `N`.
-    pub bias: Vec<[f64; 3]>,
+    pub bias: Vec<[F; 3]>,
     /// Rest detected, `N`.
     pub rest: Vec<bool>,
     /// Magnetometer judged disturbed, `N`.
@@ -669,7 +732,19 @@ pub struct BatchOut {
     pub rejected: Vec<bool>,
 }
 
-impl BatchOut {
+impl<F> Default for BatchOut<F> {
+    fn default() -> Self {
+        BatchOut {
+            quaternion: Vec::new(),
+            bias: Vec::new(),
+            rest: Vec::new(),
+            mag_disturbed: Vec::new(),
+            rejected: Vec::new(),
+        }
+    }
+}
+
+impl<F> BatchOut<F> {
     /// Room for `n` more samples in every output.
     pub fn reserve(&mut self, n: usize) {
         self.quaternion.reserve(n);
@@ -705,9 +780,12 @@ pub trait Engine: Send + Sync {
     /// # Errors
     /// The estimator's [`Error`], or the conversion's; the state is untouched then.
     fn update(&mut self, s: &Sample) -> Result<(), Error>;
-    /// Every sample of `inp` in order; the estimate after each one is appended to `out`. Never
-    /// fails: rejected samples are flagged. Returns the number of rejected samples.
-    fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut) -> usize;
+    /// Every sample of `inp` in order; the estimate after each one is appended to `out` in
+    /// float64. Never fails: rejected samples are flagged. Returns the number of rejected
+    /// samples.
+    fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut<f64>) -> usize;
+    /// As [`Engine::update_batch`], the outputs in float32 (each the float64 output rounded).
+    fn update_batch_f32(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut<f32>) -> usize;
     /// The orientation quaternion `[w, x, y, z]`, `w ≥ 0`, in the engine's frame.
     fn quaternion(&self) -> [f64; 4];
     /// Euler angles 3-2-1 `[yaw, pitch, roll]` (rad) of the NED orientation.
@@ -884,7 +962,7 @@ pub fn enu(q: [f64; 4]) -> [f64; 4] {
 
 /// The samples a batch converts, runs and writes out at a time. The three passes over a chunk
 /// (the rows converted into [`attitude::Sample`]s, the library's batch path over them, the
-/// outputs converted to `f64` and appended to the batch's vectors) are each one tight loop,
+/// outputs converted to the output type and appended to the batch's vectors) are each one tight loop,
 /// and the chunk's samples and outputs (about 10 kB in `f32`) stay in the L1 cache between
 /// the passes.
 pub const CHUNK: usize = 128;
@@ -966,7 +1044,7 @@ impl<K: Kernel> Wrapped<K> {
     /// The batch loop, chunk by chunk: the chunk's rows converted ([`convert_rows`]), the
     /// library's batch path over them ([`Chunk::run`]), and the outputs converted and appended
     /// to `out` ([`Wrapped::append`]). Returns the number of rejected samples.
-    fn run(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut) -> usize {
+    fn run<F: OutputFloat>(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut<F>) -> usize {
         let mut chunk = Chunk::<K::T>::new();
         let mut widened = Widened::new();
         let n = inp.len();
@@ -984,36 +1062,46 @@ impl<K: Kernel> Wrapped<K> {
         rejected
     }
 
-    /// The first `len` outputs of `chunk` appended to `out`: the quaternion in `f64` (in the
-    /// engine's frame), the bias in `f64`, the flags `rest` and `mag_disturbed` of the last
-    /// accepted sample (`flags`: those before the chunk, updated) and `rejected`. The quaternions and biases are extended from maps over the
-    /// chunk's slices, whose length is known, so they are written in place without a check per
+    /// The first `len` outputs of `chunk` appended to `out`: the quaternion (in the engine's
+    /// frame, computed in `f64`) and the bias, rounded to `F`; the flags `rest` and
+    /// `mag_disturbed` of the last accepted sample (`flags`: those before the chunk, updated)
+    /// and `rejected`. The quaternions and biases are extended from maps over the chunk's
+    /// slices, whose length is known, so they are written in place without a check per
     /// element; the flags are worked out in one pass into the chunk's rows, then copied.
     #[inline(always)]
-    fn append(
+    fn append<F: OutputFloat>(
         &self,
         chunk: &mut Chunk<K::T>,
         len: usize,
         flags: &mut (bool, bool),
-        out: &mut BatchOut,
+        out: &mut BatchOut<F>,
     ) {
         let to_f64 = |q: &Quaternion<K::T>| q.to_array().map(|c| c.to_f64());
         let quaternions = chunk.quaternions[..len].iter().map(to_f64);
         match self.frame {
-            Frame::Ned => out.quaternion.extend(quaternions),
-            Frame::Enu => out.quaternion.extend(quaternions.map(enu)),
+            Frame::Ned => out
+                .quaternion
+                .extend(quaternions.map(|q| q.map(F::from_f64))),
+            Frame::Enu => out
+                .quaternion
+                .extend(quaternions.map(|q| enu(q).map(F::from_f64))),
         }
         let biases = chunk.biases[..len].iter();
-        out.bias.extend(biases.map(|b| b.map(|c| c.to_f64())));
-        // the three flags in one pass over the outcomes, into the chunk's flag rows
+        out.bias
+            .extend(biases.map(|b| b.map(|c| F::from_f64(c.to_f64()))));
+        // the three flags in one pass over the outcomes, into the chunk's flag rows; the last
+        // accepted sample's flags carried in a local (a register, not a store and reload per
+        // sample through `flags`)
         let flag_rows = chunk.rest.iter_mut().zip(&mut chunk.mag_disturbed);
         let flag_rows = flag_rows.zip(&mut chunk.rejected);
+        let mut last = *flags;
         for (((rest, disturbed), rej), o) in flag_rows.zip(&chunk.outcomes[..len]) {
             if let Ok(status) = o {
-                *flags = (status.rest, status.mag_disturbed);
+                last = (status.rest, status.mag_disturbed);
             }
-            (*rest, *disturbed, *rej) = (flags.0, flags.1, o.is_err());
+            (*rest, *disturbed, *rej) = (last.0, last.1, o.is_err());
         }
+        *flags = last;
         out.rest.extend_from_slice(&chunk.rest[..len]);
         out.mag_disturbed
             .extend_from_slice(&chunk.mag_disturbed[..len]);
@@ -1090,7 +1178,11 @@ impl<K: Kernel> Engine for Wrapped<K> {
         self.one(s)
     }
 
-    fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut) -> usize {
+    fn update_batch(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut<f64>) -> usize {
+        self.run(inp, out)
+    }
+
+    fn update_batch_f32(&mut self, inp: &BatchIn<'_>, out: &mut BatchOut<f32>) -> usize {
         self.run(inp, out)
     }
 
@@ -1170,6 +1262,11 @@ pub enum NativeInput {
     /// bias and the outcome of each sample written too (into a chunk's buffers): what the
     /// bindings ask of the library.
     FromF64AllOutputs,
+    /// What a Rust program replaying one recording from these `f64` rows writes: every row
+    /// converted ([`Estimator::sample_from_f64`]) into a vector of samples, then one
+    /// [`Estimator::update_batch_into`] into vectors of quaternions, biases and outcomes, each
+    /// allocated in the timed region (fresh memory, as the Python call's outputs are).
+    FreshOutputs,
 }
 
 /// The Rust side of the overhead measurement: [`Ahrs`] 9D through the library's batch path
@@ -1205,7 +1302,9 @@ pub fn bench_native_ahrs(
         let probe = Ahrs::<T>::new(&AhrsConfig::default())?;
         let samples: Vec<attitude::Sample<T>> = match input {
             NativeInput::Converted => (0..n).map(|i| convert(&probe, i)).collect(),
-            NativeInput::FromF64 | NativeInput::FromF64AllOutputs => Vec::new(),
+            NativeInput::FromF64 | NativeInput::FromF64AllOutputs | NativeInput::FreshOutputs => {
+                Vec::new()
+            }
         };
         let zero = [T::from_i32(0); 3];
         let mut buffer = [attitude::Sample::new(zero, zero, None, zero[0]); CHUNK];
@@ -1230,6 +1329,10 @@ pub fn bench_native_ahrs(
                 }
                 NativeInput::FromF64AllOutputs => {
                     native_pass_all_outputs(&mut f, &rows, &mut chunk, &mut widened, &mut out)?
+                }
+                NativeInput::FreshOutputs => {
+                    let fresh = native_pass_fresh(&mut f, [gyr, acc, mag, dt])?;
+                    out.copy_from_slice(&fresh);
                 }
             }
             let s = t0.elapsed().as_secs_f64() / n.max(1) as f64;
@@ -1295,10 +1398,36 @@ fn native_pass_all_outputs<T: Real>(
     Ok(())
 }
 
-/// The engine's side of the overhead measurement: [`Engine::update_batch`] of an [`Ahrs`] (NED)
-/// over the same inputs, from Rust: the bindings' whole batch loop without the Python call.
-/// The outputs' memory is reserved and written once before the clock starts (the Python call
-/// gets fresh memory instead). Seconds per sample of the fastest of `repeats` passes.
+/// The timed region of [`bench_native_ahrs`] as a Rust program replaying one recording: the
+/// rows converted ([`Estimator::sample_from_f64`]) and collected into a vector, one
+/// [`Estimator::update_batch_into`] into fresh vectors of every output; returns the
+/// quaternions (the caller's copy of them is outside the timed region).
+#[inline(never)]
+fn native_pass_fresh<T: Real>(
+    f: &mut Ahrs<T>,
+    rows: [&[f64]; 4],
+) -> Result<Vec<Quaternion<T>>, Error> {
+    let [gyr, acc, mag, dt] = rows;
+    let samples: Vec<attitude::Sample<T>> = (0..dt.len())
+        .map(|i| f.sample_from_f64(row3(gyr, i), row3(acc, i), Some(row3(mag, i)), dt[i]))
+        .collect();
+    let n = samples.len();
+    let mut quaternions = vec![Quaternion::identity(); n];
+    let mut biases = vec![[T::from_i32(0); 3]; n];
+    let mut outcomes = vec![Ok(Status::default()); n];
+    let outputs = BatchOutput::new(&mut quaternions)
+        .with_biases(&mut biases)
+        .with_outcomes(&mut outcomes);
+    f.update_batch_into(&samples, outputs)?;
+    std::hint::black_box((&biases, &outcomes));
+    Ok(quaternions)
+}
+
+/// The engine's side of the overhead measurement: [`Engine::update_batch`] (float64 outputs) or
+/// [`Engine::update_batch_f32`] (float32) of an [`Ahrs`] (NED) over the same inputs, from
+/// Rust: the bindings' whole batch loop without the Python call. The outputs' memory is
+/// reserved and written once before the clock starts (the Python call gets fresh memory
+/// instead). Seconds per sample of the fastest of `repeats` passes.
 ///
 /// # Errors
 /// [`Error::InvalidConfig`] from [`Ahrs::new`].
@@ -1309,23 +1438,39 @@ pub fn bench_engine_ahrs(
     mag: &[f64],
     dt: &[f64],
     repeats: usize,
+    output: OutputType,
 ) -> Result<f64, Error> {
-    let n = dt.len();
+    fn passes<F: OutputFloat>(
+        scalar: ScalarKind,
+        inp: &BatchIn<'_>,
+        repeats: usize,
+        run: fn(&mut dyn Engine, &BatchIn<'_>, &mut BatchOut<F>) -> usize,
+    ) -> Result<f64, Error> {
+        let n = inp.len();
+        let mut out = BatchOut::<F>::default();
+        run(
+            &mut *new_ahrs(scalar, &AhrsSpec::default(), Frame::Ned)?,
+            inp,
+            &mut out,
+        );
+        let mut best = f64::INFINITY;
+        for _ in 0..repeats.max(1) {
+            let mut e = new_ahrs(scalar, &AhrsSpec::default(), Frame::Ned)?;
+            out.clear();
+            let t0 = std::time::Instant::now();
+            run(&mut *e, inp, &mut out);
+            best = best.min(t0.elapsed().as_secs_f64() / n.max(1) as f64);
+        }
+        Ok(best)
+    }
     let inp = BatchIn {
         gyr: Values::F64(gyr),
         acc: Values::F64(acc),
         mag: Some(Values::F64(mag)),
         dt: Steps::Each(Values::F64(dt)),
     };
-    let mut out = BatchOut::default();
-    new_ahrs(scalar, &AhrsSpec::default(), Frame::Ned)?.update_batch(&inp, &mut out);
-    let mut best = f64::INFINITY;
-    for _ in 0..repeats.max(1) {
-        let mut e = new_ahrs(scalar, &AhrsSpec::default(), Frame::Ned)?;
-        out.clear();
-        let t0 = std::time::Instant::now();
-        e.update_batch(&inp, &mut out);
-        best = best.min(t0.elapsed().as_secs_f64() / n.max(1) as f64);
+    match output {
+        OutputType::F64 => passes::<f64>(scalar, &inp, repeats, |e, i, o| e.update_batch(i, o)),
+        OutputType::F32 => passes::<f32>(scalar, &inp, repeats, |e, i, o| e.update_batch_f32(i, o)),
     }
-    Ok(best)
 }

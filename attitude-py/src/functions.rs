@@ -5,7 +5,7 @@ use crate::classes::parse_scalar;
 use crate::convert::{
     array, bool_array, data, err, float_array, matrix_out, rows, to_t, value_error, vec3, vector_in,
 };
-use crate::estimator::{bench_engine_ahrs, bench_native_ahrs, NativeInput, ScalarKind};
+use crate::estimator::{bench_engine_ahrs, bench_native_ahrs, NativeInput, OutputType, ScalarKind};
 use crate::with_scalar;
 use attitude::broad::{broad_error, BroadAccumulator};
 use attitude::integrate::{Exponential, ForwardEuler, RenormMethod, RenormPolicy};
@@ -424,10 +424,12 @@ pub fn dt_from_timestamps<'py>(
 /// (`Estimator::update_batch`) over samples converted to `scalar` beforehand; `"f64"`, the same
 /// batch path fed from the f64 rows, the conversion (`sample_from_f64`, chunk by chunk) timed
 /// too; `"f64_all"`, as `"f64"` with the bias and the outcome of each sample written too
-/// (`Estimator::update_batch_into`, what the bindings ask of the library); `"engine"`, the
-/// bindings' own batch loop (`Engine::update_batch`: conversion, the
-/// replay's rules, the quaternion in f64, the bias and the flags; checksum 0) without the Python
-/// call.
+/// (`Estimator::update_batch_into`, what the bindings ask of the library); `"fresh"`, what a
+/// Rust program replaying one recording runs (every row converted into a fresh vector, one
+/// `update_batch_into` into fresh vectors of every output); `"engine"`, the
+/// bindings' own batch loop (`Engine::update_batch`: conversion, the replay's rules, the
+/// quaternion, the bias and the flags in the scalar type's default output dtype; checksum 0)
+/// without the Python call; `"engine_f64"`, the same with float64 outputs.
 #[pyfunction]
 #[pyo3(signature = (gyr, acc, mag, dt, scalar="f32", repeats=5, mode="converted"))]
 #[allow(clippy::too_many_arguments)]
@@ -441,19 +443,23 @@ pub fn _bench_rust_loop(
     repeats: usize,
     mode: &str,
 ) -> PyResult<(f64, f64)> {
+    let s: ScalarKind = parse_scalar(scalar)?;
     let input = match mode {
-        "converted" => Some(NativeInput::Converted),
-        "f64" => Some(NativeInput::FromF64),
-        "f64_all" => Some(NativeInput::FromF64AllOutputs),
-        "engine" => None,
+        "converted" => Ok(NativeInput::Converted),
+        "f64" => Ok(NativeInput::FromF64),
+        "f64_all" => Ok(NativeInput::FromF64AllOutputs),
+        "fresh" => Ok(NativeInput::FreshOutputs),
+        "engine" => Err(OutputType::default_for(s)),
+        "engine_f64" => Err(OutputType::F64),
         _ => {
             return Err(value_error(
                 "mode",
-                format!("expected 'converted', 'f64', 'f64_all' or 'engine', got {mode:?}"),
+                format!(
+                    "expected 'converted', 'f64', 'f64_all', 'fresh', 'engine' or 'engine_f64', got {mode:?}"
+                ),
             ))
         }
     };
-    let s: ScalarKind = parse_scalar(scalar)?;
     let (g, n) = rows(gyr, "gyr", 3, None, false)?;
     let (a, _) = rows(acc, "acc", 3, Some((n, "gyr")), false)?;
     let (m, _) = rows(mag, "mag", 3, Some((n, "gyr")), false)?;
@@ -468,8 +474,8 @@ pub fn _bench_rust_loop(
         data(&d, "dt")?,
     );
     py.allow_threads(|| match input {
-        Some(input) => bench_native_ahrs(s, g, a, m, d, repeats, input),
-        None => bench_engine_ahrs(s, g, a, m, d, repeats).map(|t| (t, 0.0)),
+        Ok(input) => bench_native_ahrs(s, g, a, m, d, repeats, input),
+        Err(output) => bench_engine_ahrs(s, g, a, m, d, repeats, output).map(|t| (t, 0.0)),
     })
     .map_err(err)
 }

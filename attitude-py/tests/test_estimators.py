@@ -47,9 +47,38 @@ def test_update_loop_equals_batch(piece, cls, scalar, with_mag):
     mag = mag if with_mag else None
     out = cls(scalar=scalar, frame="enu").update_batch(gyr, acc, mag, dt=dt)
     q, b, rej = loop(cls(scalar=scalar, frame="enu"), gyr, acc, mag, dt)
+    assert out["quaternion"].dtype == q.dtype and out["bias"].dtype == b.dtype
     assert np.array_equal(out["quaternion"], q)
     assert np.array_equal(out["bias"], b)
     assert np.array_equal(out["rejected"], rej)
+
+
+@pytest.mark.parametrize("cls", [attitude.Ahrs, attitude.ComplementaryFilter])
+def test_dtype_of_the_estimates(piece, cls):
+    gyr, acc, mag, dt = piece
+    defaults = {"f32": np.float32, "f64": np.float64, "i8f24": np.float64, "i16f48": np.float64}
+    for scalar, expected in defaults.items():
+        f = cls(scalar=scalar)
+        assert f.dtype == np.dtype(expected).name and f'dtype="{f.dtype}"' in repr(f)
+        out = f.update_batch(gyr[:300], acc[:300], mag[:300], dt=dt[:300])
+        for a in (out["quaternion"], out["bias"], f.quaternion, f.euler, f.bias):
+            assert a.dtype == expected
+    # every spelling numpy.dtype takes; the values are the float64 ones rounded
+    wide = cls(scalar="f64").update_batch(gyr, acc, mag, dt=dt)
+    for spelling in ("float32", np.float32, np.dtype("float32"), "f4"):
+        f = cls(scalar="f64", dtype=spelling)
+        out = f.update_batch(gyr, acc, mag, dt=dt)
+        assert f.dtype == "float32"
+        for k in ("quaternion", "bias"):
+            assert np.array_equal(out[k], wide[k].astype(np.float32))
+        assert np.array_equal(f.quaternion, wide["quaternion"][-1].astype(np.float32))
+    narrow = cls(scalar="f32", dtype=np.float64).update_batch(gyr, acc, mag, dt=dt)
+    default = cls(scalar="f32").update_batch(gyr, acc, mag, dt=dt)
+    assert narrow["quaternion"].dtype == np.float64
+    assert np.array_equal(default["quaternion"], narrow["quaternion"].astype(np.float32))
+    for bad in ("int8", "float16", "complex128", "not a dtype", 3.5):
+        with pytest.raises(ValueError, match="^dtype: expected None, 'float32' or 'float64'"):
+            cls(dtype=bad)
 
 
 @pytest.mark.parametrize("scalar", ["f32", "i8f24"])

@@ -38,17 +38,28 @@ def first_difference(a, b):
 def test_ahrs_batch_is_the_rust_replay(trial, scalar, frame, mag):
     opts = ("--scalar", scalar, "--frame", frame) + (() if mag else ("--no-mag",))
     rust, _ = rust_replay(*opts)
-    out = batch(trial, attitude.Ahrs, scalar, frame, mag)
+    out = batch(trial, attitude.Ahrs, scalar, frame, mag, dtype="float64")
     py = replay_lines(trial["t"], out["quaternion"])
     assert len(py) == len(rust) == len(trial["t"]) == 53240
     assert py == rust, first_difference(py, rust)
     assert not out["rejected"].any()
+    # the default dtype: float32 for f32 (each value the float64 one rounded once, and in the
+    # NED frame exactly it), float64 (these very values) otherwise
+    default = batch(trial, attitude.Ahrs, scalar, frame, mag)
+    expected = np.float32 if scalar == "f32" else np.float64
+    for k in ("quaternion", "bias"):
+        assert default[k].dtype == expected
+        np.testing.assert_array_equal(default[k], out[k].astype(expected))
+        if scalar == "f32" and (frame == "ned" or k == "bias"):
+            np.testing.assert_array_equal(default[k].astype(np.float64), out[k])
+    for k in ("rest", "mag_disturbed", "rejected"):
+        np.testing.assert_array_equal(default[k], out[k])
 
 
 @pytest.mark.parametrize("scalar", ["f32", "i8f24"])
 def test_complementary_batch_is_the_rust_replay(trial, scalar):
     rust, _ = rust_replay("--scalar", scalar, "--frame", "enu", "--preset", "complementary")
-    out = batch(trial, attitude.ComplementaryFilter, scalar, "enu")
+    out = batch(trial, attitude.ComplementaryFilter, scalar, "enu", dtype="float64")
     py = replay_lines(trial["t"], out["quaternion"])
     assert py == rust, first_difference(py, rust)
 
@@ -81,7 +92,7 @@ def test_broad_metric_is_the_rust_one(trial, scalar):
         stderr,
     )
     assert m, stderr
-    out = batch(trial, attitude.Ahrs, scalar, "enu")
+    out = batch(trial, attitude.Ahrs, scalar, "enu", dtype="float64")
     r = attitude.broad.rmse(out["quaternion"], trial["q_ref"], trial["movement"])
     assert r["rows"] == int(m.group(1))
     # the replay prints 4 decimals

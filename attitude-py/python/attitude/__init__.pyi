@@ -15,6 +15,7 @@ __version__: str
 Scalar = Literal["f32", "f64", "i8f24", "i16f48"]
 Frame = Literal["ned", "enu"]
 ArrayLike = Union[npt.NDArray[np.float64], npt.NDArray[np.float32], Sequence[Any]]
+DType = Union[None, str, type, np.dtype[Any]]
 Vec3 = Union[npt.NDArray[np.float64], npt.NDArray[np.float32], Sequence[float]]
 
 class AttitudeError(ValueError):
@@ -35,17 +36,20 @@ class _Estimator:
         *,
         dt: Union[float, ArrayLike],
     ) -> Dict[str, npt.NDArray[Any]]:
-        """(N, 3) arrays in; dict of "quaternion" (N, 4), "bias" (N, 3), "rest",
+        """(N, 3) arrays in; dict of "quaternion" (N, 4), "bias" (N, 3) (in ``dtype``), "rest",
         "mag_disturbed", "rejected" (N,) out. Never raises for a rejected sample."""
     @property
-    def quaternion(self) -> npt.NDArray[np.float64]:
-        """[w, x, y, z], w >= 0, sensor -> NED (or ENU)."""
+    def quaternion(self) -> npt.NDArray[np.floating[Any]]:
+        """[w, x, y, z], w >= 0, sensor -> NED (or ENU), in ``dtype``."""
     @property
-    def euler(self) -> npt.NDArray[np.float64]:
-        """[yaw, pitch, roll] (rad), 3-2-1, of the NED orientation."""
+    def euler(self) -> npt.NDArray[np.floating[Any]]:
+        """[yaw, pitch, roll] (rad), 3-2-1, of the NED orientation, in ``dtype``."""
     @property
-    def bias(self) -> npt.NDArray[np.float64]:
-        """Gyroscope bias estimate (rad/s)."""
+    def bias(self) -> npt.NDArray[np.floating[Any]]:
+        """Gyroscope bias estimate (rad/s), in ``dtype``."""
+    @property
+    def dtype(self) -> Literal["float32", "float64"]:
+        """The dtype of the estimate arrays (default: float32 for scalar="f32", else float64)."""
     @property
     def status(self) -> Dict[str, Union[bool, int]]:
         """Status of the last accepted update."""
@@ -66,6 +70,7 @@ class Ahrs(_Estimator):
         self,
         scalar: Scalar = "f64",
         frame: Frame = "ned",
+        dtype: DType = None,
         *,
         gravity: float = ...,
         tau_acc: float = ...,
@@ -115,6 +120,7 @@ class ComplementaryFilter(_Estimator):
         scalar: Scalar = "f64",
         frame: Frame = "ned",
         preset: Literal["default", "course"] = "default",
+        dtype: DType = None,
         *,
         kp_acc: float = ...,
         ki_acc: float = ...,
