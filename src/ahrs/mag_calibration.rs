@@ -43,6 +43,15 @@
 //! 3 more of the parameters, with every parameter still below 32. A restart of learning (see
 //! the gating rule) goes back to `α = 1`, where the prior fits.
 //!
+//! The noises (the block's model error [`MEASUREMENT_SIGMA`], the field's drift
+//! [`FIELD_DRIFT`]) are relative to `N₀` times a noise scale: the model's errors scale with the
+//! Earth's field (an orientation error `δθ` moves the reading by `δθ × B₆`) as well as with
+//! the raw reading (the mid-point rotation of a block mean that holds the hard iron), and `N₀`
+//! (the first reading, hard iron included) can be well below `|B₆|` when the hard iron points
+//! against the field. The scale is the estimate's `|B₆|²/N₀²` rounded down to a power of two
+//! in `{1, 2, 4}` and never lowered: exact in every scalar type, so that floats and fixed point
+//! take the same gate decisions.
+//!
 //! # Observability
 //! `b` is observed when the sensor takes orientations that differ about at least two axes
 //! (rotation about one axis leaves the component of `b` along it unobservable); `E` needs
@@ -269,6 +278,8 @@ pub struct MagCalibration<T: Real> {
     applied: Option<Applied<T>>,
     /// The regression's unit gain `α` (1 or [`UNIT_GAIN`]): it estimates `α x` from `α m`.
     unit: T,
+    /// The noises' scale (1, 2 or 4; never lowered): see [`MagCalibration::field_ratio`].
+    noise_scale: T,
 }
 
 /// The applied calibration in normalised units.
@@ -360,6 +371,7 @@ impl<T: Real> MagCalibration<T> {
             restored: false,
             applied: None,
             unit: T::one(),
+            noise_scale: T::one(),
         }
     }
 
@@ -451,7 +463,12 @@ impl<T: Real> MagCalibration<T> {
         // that fixed point does not round a small constant before scaling it)
         let scaled = self.unit != T::one();
         let in_units = |v: f64| T::from_f64(if scaled { v * UNIT_GAIN * UNIT_GAIN } else { v });
-        let q = in_units(FIELD_DRIFT * FIELD_DRIFT) * duration;
+        // the model's errors scale with the Earth's field (an orientation error δθ moves the
+        // reading by δθ × B₆) as well as with the raw reading (N₀, hard iron included): the
+        // noises relative to the larger ([`MagCalibration::field_ratio`])
+        self.noise_scale = self.noise_scale.max(self.field_ratio());
+        let field = self.noise_scale;
+        let q = in_units(FIELD_DRIFT * FIELD_DRIFT) * field * duration;
         let mut noise = [zero; PARAMETERS];
         noise[0] = q;
         noise[1] = q;
@@ -517,7 +534,7 @@ impl<T: Real> MagCalibration<T> {
                 }
             }
         }
-        let noise = in_units(MEASUREMENT_SIGMA * MEASUREMENT_SIGMA);
+        let noise = in_units(MEASUREMENT_SIGMA * MEASUREMENT_SIGMA) * field;
         let y = m.map(|v| v * self.unit);
         match self
             .filter
@@ -675,6 +692,24 @@ impl<T: Real> MagCalibration<T> {
         }
         let th = T::from_f64(HEADING_SIGMA * HEADING_SIGMA);
         var < th * h2
+    }
+
+    /// The noises' scale `|B₆|² / N₀²` of the estimate, as the largest power of two at most
+    /// that in `{1, 2, 4}`: at least the scale of the first reading (`N₀`, hard iron
+    /// included), and exact in every scalar type (a power of two scales floats and fixed
+    /// point alike). The estimator keeps the largest seen since the start, so the scale
+    /// changes at most twice and the scalar types take the same gate decisions.
+    fn field_ratio(&self) -> T {
+        let x = self.filter.estimate();
+        let f2 = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) / (self.unit * self.unit);
+        let (two, four) = (T::from_f64(2.0), T::from_f64(4.0));
+        if f2 >= four {
+            four
+        } else if f2 >= two {
+            two
+        } else {
+            T::one()
+        }
     }
 
     fn preliminary(&self) -> bool {
