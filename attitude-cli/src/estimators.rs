@@ -47,6 +47,49 @@ impl std::fmt::Display for GyroCalibration {
     }
 }
 
+/// The online magnetometer calibration's estimate in f64 (see
+/// [`attitude::ahrs::mag_calibration::MagCalibrationEstimate`]); as JSON (`a`, `b`, the hard iron,
+/// its standard deviation and the flags) it loads into `attitude replay --mag-cal FILE.json`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct MagCalibration {
+    /// `A` of the calibration `x̂ = A x + B`.
+    pub a: [[f64; 3]; 3],
+    /// `B` (reading units).
+    pub b: [f64; 3],
+    /// The hard iron (reading units).
+    pub hard_iron: [f64; 3],
+    /// Its standard deviation per axis.
+    pub hard_iron_sigma: [f64; 3],
+    /// The estimate is determined.
+    pub determined: bool,
+    /// It is applied to the heading.
+    pub applied: bool,
+}
+
+impl std::fmt::Display for MagCalibration {
+    /// `magnetometer calibration (online, applied): hard iron [..] ± [..]; A [[..]], B [..]`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = |v: &[f64; 3], p: usize| {
+            let c: Vec<String> = v.iter().map(|x| format!("{x:.p$}")).collect();
+            format!("[{}]", c.join(", "))
+        };
+        let state = match (self.applied, self.determined) {
+            (true, _) => "applied",
+            (false, true) => "determined, not applied",
+            (false, false) => "not determined",
+        };
+        let rows: Vec<String> = self.a.iter().map(|r| v(r, 5)).collect();
+        write!(
+            f,
+            "magnetometer calibration (online, {state}): hard iron {} ± {}; x^ = A x + B, A [{}], B {}",
+            v(&self.hard_iron, 4),
+            v(&self.hard_iron_sigma, 4),
+            rows.join(", "),
+            v(&self.b, 4)
+        )
+    }
+}
+
 /// One of the library's estimators, in the scalar type `T`.
 pub struct Estimator<T: Real>(Inner<T>);
 
@@ -190,6 +233,23 @@ impl<T: Real> Estimator<T> {
             correction: f(e.correction),
             estimate: f(e.estimate),
             sigma: f(e.sigma),
+            applied: e.applied,
+        })
+    }
+
+    /// The online magnetometer calibration's estimate in f64 (`Ahrs` only).
+    pub fn mag_calibration(&self) -> Option<MagCalibration> {
+        let Inner::Ahrs(ahrs) = &self.0 else {
+            return None;
+        };
+        let e = ahrs.mag_calibration();
+        let v = |x: [T; 3]| x.map(|c| c.to_f64());
+        Some(MagCalibration {
+            a: e.calibration.a.map(v),
+            b: v(e.calibration.b),
+            hard_iron: v(e.hard_iron),
+            hard_iron_sigma: v(e.hard_iron_sigma),
+            determined: e.determined,
             applied: e.applied,
         })
     }

@@ -4,7 +4,7 @@
 use attitude_cli::calibrate::{self, References, Solver};
 use attitude_cli::replay::{self, Frame, Options, Preset, ScalarKind};
 use attitude_cli::study::{self, PrecisionOptions, StudyOptions};
-use attitude_cli::{eval, recording};
+use attitude_cli::{estimators, eval, recording};
 use clap::{Args, Parser, Subcommand};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -135,6 +135,11 @@ struct ReplayArgs {
     /// AhrsConfig's default].
     #[arg(long, value_name = "FILE.json|on|off")]
     mag_cal: Option<String>,
+    /// With `--mag-cal on` and one recording: write the online calibration learnt by its end
+    /// to FILE.json (the form `--mag-cal FILE.json` loads, as a device saves it at power-off);
+    /// fails, writing nothing, if it was not applied by then.
+    #[arg(long, value_name = "FILE.json")]
+    save_mag_cal: Option<PathBuf>,
     /// Ahrs gyroscope calibration: a known one (JSON `{"a": [[..]; 3], "b": [..]}`, the rate
     /// corrected as w^ = A w + B, rad/s), or the online scale-factor and misalignment
     /// estimation `on` or `off` [default: off, AhrsConfig's default]. The learnt estimate is
@@ -334,7 +339,13 @@ fn run_replay(a: ReplayArgs) -> ExitCode {
         frame: a.frame,
         max_gap: a.max_gap,
     };
+    if a.save_mag_cal.is_some() && !opts.ahrs.mag_online_calibration {
+        return fail("--save-mag-cal needs --mag-cal on (the online calibration)");
+    }
     if a.input.is_dir() {
+        if a.save_mag_cal.is_some() {
+            return fail("--save-mag-cal takes one recording, not a folder");
+        }
         return replay_folder(&a.input, a.out.as_deref(), &opts);
     }
     let name = a.input.display();
@@ -352,11 +363,33 @@ fn run_replay(a: ReplayArgs) -> ExitCode {
     match replay::run(input, output, &opts) {
         Ok(summary) => {
             eprintln!("replay: {name}: {summary}");
-            ExitCode::SUCCESS
+            match &a.save_mag_cal {
+                None => ExitCode::SUCCESS,
+                Some(path) => save_mag_calibration(path, summary.mag_calibration.as_ref()),
+            }
         }
         // like other Unix filters: a reader that stops early (`| head`) is not an error
         Err(e) if e.closed_output => ExitCode::SUCCESS,
         Err(e) => fail(&format!("{name}: {e}")),
+    }
+}
+
+/// Writes the learnt magnetometer calibration as JSON (`--save-mag-cal`), if it was applied.
+fn save_mag_calibration(path: &Path, cal: Option<&estimators::MagCalibration>) -> ExitCode {
+    let name = path.display();
+    let Some(cal) = cal.filter(|c| c.applied) else {
+        return fail(&format!(
+            "--save-mag-cal {name}: the online calibration was not applied by the end of the \
+             recording (too little rotation, or a disturbed field); nothing written"
+        ));
+    };
+    let text = match attitude_cli::json::to_string(cal) {
+        Ok(t) => t + "\n",
+        Err(e) => return fail(&format!("--save-mag-cal {name}: {e}")),
+    };
+    match std::fs::write(path, text) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => fail(&format!("cannot write {name}: {e}")),
     }
 }
 

@@ -12,7 +12,7 @@
 //! and its row still gets the current estimate. A malformed file is an error naming the line
 //! (see [`crate::recording`]).
 
-use crate::estimators::{Estimator, GyroCalibration};
+use crate::estimators::{Estimator, GyroCalibration, MagCalibration};
 use crate::recording::{RecordingError, SampleReader};
 use attitude::ahrs::AhrsConfig;
 use attitude::broad::BroadAccumulator;
@@ -208,6 +208,8 @@ pub struct Summary {
     pub used_mag: bool,
     /// The online gyroscope calibration learnt by the end of the run (`Ahrs` only).
     pub gyro_calibration: Option<GyroCalibration>,
+    /// The online magnetometer calibration learnt by the end of the run (`Ahrs` only).
+    pub mag_calibration: Option<MagCalibration>,
 }
 
 /// BROAD RMSEs (deg) over the evaluated rows.
@@ -234,6 +236,9 @@ impl fmt::Display for Summary {
                 b.run[2],
                 b.six_d[2]
             )?;
+        }
+        if let Some(m) = &self.mag_calibration {
+            writeln!(f, "{m}")?;
         }
         if let Some(g) = &self.gyro_calibration {
             writeln!(f, "{g}")?;
@@ -462,6 +467,9 @@ fn run_typed<T: Real>(
     out.flush()?;
     if opts.ahrs.gyro_online_calibration {
         summary.gyro_calibration = filter.gyro_calibration();
+    }
+    if opts.ahrs.mag_online_calibration && summary.used_mag {
+        summary.mag_calibration = filter.mag_calibration();
     }
     if has_truth {
         let (a, b) = (acc_run.rmse_deg(), acc_6d.rmse_deg());

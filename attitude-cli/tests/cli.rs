@@ -441,6 +441,81 @@ fn online_calibration_on_a_distorted_trial() {
     assert_eq!(clean_off, clean_on);
 }
 
+/// The learnt magnetometer calibration saved and loaded again, as a device keeps it across
+/// power cycles: `replay --mag-cal on --save-mag-cal cal.json` on distorted trial 02 prints the
+/// estimate and writes it; `replay --mag-cal cal.json` on the same recording then starts
+/// calibrated, so the whole-phase 9D total is within issue 13's +1° of the undistorted 1.309°
+/// (against 24° learning from a cold start). Refused: `--save-mag-cal` without `--mag-cal on`,
+/// or with a folder input; on the undistorted trial the calibration is never applied, so
+/// nothing is written and the exit status is 1.
+#[test]
+fn saved_mag_calibration_starts_calibrated() {
+    let dir = scratch("saved-mag-calibration");
+    let trial = dir.join("02_distorted.csv");
+    let truth = distorted_trial(&trial);
+    let cal = dir.join("cal.json");
+    let out = dir.join("estimates.csv");
+    let replay = |extra: &[&str], file: &str| {
+        let mut args = vec!["replay", "--scalar", "f32", "--frame", "enu"];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--out", out.to_str().unwrap(), file]);
+        attitude(&args)
+    };
+    let total = |o: &std::process::Output| -> f64 {
+        let e = stderr(o);
+        let at = e.find("9D total ").expect("BROAD metrics") + 9;
+        e[at..].split(',').next().unwrap().trim().parse().unwrap()
+    };
+    let (cal_s, trial_s) = (cal.to_str().unwrap(), trial.to_str().unwrap());
+    let learn = replay(&["--mag-cal", "on", "--save-mag-cal", cal_s], trial_s);
+    assert_eq!(learn.status.code(), Some(0), "{}", stderr(&learn));
+    assert!(stderr(&learn).contains("magnetometer calibration (online, applied): hard iron"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&cal).unwrap()).unwrap();
+    let norm = (truth[0] / 0.20).abs();
+    let error = (0..3)
+        .map(|i| (json["hard_iron"][i].as_f64().unwrap() - truth[i]).powi(2))
+        .sum::<f64>()
+        .sqrt()
+        / norm;
+    assert!(error < 0.02, "saved hard iron off by {error} |B|");
+    let known = replay(&["--mag-cal", cal_s], trial_s);
+    assert_eq!(known.status.code(), Some(0), "{}", stderr(&known));
+    let (cold, warm) = (total(&learn), total(&known));
+    println!("learning from cold {cold:.4}°, from the saved calibration {warm:.4}°, hard iron off by {error:.4} |B|");
+    assert!(warm < 1.309 + 1.0 && cold > 20.0, "{cold} {warm}");
+
+    let no_online = replay(&["--save-mag-cal", cal_s], trial_s);
+    assert_eq!(no_online.status.code(), Some(1));
+    assert!(stderr(&no_online).contains("--save-mag-cal needs --mag-cal on"));
+    let folder = attitude(&[
+        "replay",
+        "--mag-cal",
+        "on",
+        "--save-mag-cal",
+        cal_s,
+        "--out",
+        dir.to_str().unwrap(),
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(folder.status.code(), Some(1));
+    assert!(stderr(&folder).contains("takes one recording"));
+    let unused = dir.join("unused.json");
+    let clean = data("broad/02_undisturbed_slow_rotation_B.csv.gz");
+    let never = replay(
+        &[
+            "--mag-cal",
+            "on",
+            "--save-mag-cal",
+            unused.to_str().unwrap(),
+        ],
+        &clean,
+    );
+    assert_eq!(never.status.code(), Some(1), "{}", stderr(&never));
+    assert!(stderr(&never).contains("was not applied"));
+    assert!(!unused.exists());
+}
+
 /// Issue 17's gyroscope distortion `g' = (I + diag(s)) g` applied to the shipped trial 02.
 fn gyro_distorted_trial(path: &Path, s: [f64; 3]) {
     let (header, mut rows) = trial02_rows();
