@@ -374,6 +374,17 @@ def test_online_magnetometer_calibration_estimate(trial):
     off = attitude.Ahrs(scalar="f32")
     off.update_batch(gyr, acc, distorted, dt=dt)
     assert not off.mag_calibration["applied"]
+    # the learnt estimate starts the next run calibrated (as a device keeps it across power
+    # cycles): its dict is a known calibration, applied from the first sample; the whole
+    # movement phase is then within issue 13's +1 deg of the undistorted 1.309 (measured
+    # 1.112), against 24.1 deg learning from a cold start
+    metric = lambda f: attitude.broad.rmse(
+        f.update_batch(gyr, acc, distorted, dt=dt)["quaternion"],
+        trial["q_ref"], trial["movement"],
+    )["total"]
+    cold = metric(attitude.Ahrs(scalar="f32", frame="enu", mag_online_calibration=True))
+    warm = metric(attitude.Ahrs(scalar="f32", frame="enu", mag_calibration=e))
+    assert cold > 20.0 and warm < 1.309 + 1.0, (cold, warm)
     assert on.config["mag_online_calibration"] is True and off.config["mounting"] is None
     assert attitude.ComplementaryFilter().config is not None
     with pytest.raises((TypeError, ValueError)):
