@@ -296,10 +296,9 @@ macro_rules! common_methods {
             ///
             /// Returns a dict of arrays: "quaternion" (N, 4) and "bias" (N, 3), the estimate
             /// after each sample in the estimator's `dtype`; "rest", "mag_disturbed" and
-            /// "rejected" (N,) bool. A rejected
-            /// sample never raises: it is flagged, leaves the state unchanged and gets the
-            /// current estimate. ValueError (naming the argument) for a wrong shape, dtype or
-            /// length.
+            /// "rejected" (N,) bool. A rejected sample never raises: it is flagged, leaves the
+            /// state unchanged and gets the current estimate. ValueError (naming the argument)
+            /// for a wrong shape, dtype or length.
             #[pyo3(signature = (gyr, acc, mag=None, *, dt))]
             fn update_batch<'py>(
                 &mut self,

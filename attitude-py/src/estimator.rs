@@ -655,7 +655,7 @@ enum RowSteps<'a> {
 }
 
 /// A floating type the Python outputs come in: NumPy's float32 or float64
-/// ([`Engine::output_type`] names the default of each estimator).
+/// ([`OutputType::default_for`] names the default of each scalar type).
 pub trait OutputFloat: Copy + Send + 'static {
     /// `x` rounded to this type (exact for `f64`, and for any value an `f32` holds).
     fn from_f64(x: f64) -> Self;
@@ -962,9 +962,9 @@ pub fn enu(q: [f64; 4]) -> [f64; 4] {
 
 /// The samples a batch converts, runs and writes out at a time. The three passes over a chunk
 /// (the rows converted into [`attitude::Sample`]s, the library's batch path over them, the
-/// outputs converted to the output type and appended to the batch's vectors) are each one tight loop,
-/// and the chunk's samples and outputs (about 10 kB in `f32`) stay in the L1 cache between
-/// the passes.
+/// outputs converted to the output type and appended to the batch's vectors) are each one
+/// tight loop, and the chunk's samples and outputs (about 10 kB in `f32`) stay in the L1 cache
+/// between the passes.
 pub const CHUNK: usize = 128;
 
 /// One chunk in the estimator's scalar type: the converted samples and what the library's
