@@ -6,8 +6,9 @@
 # 2. builds the board binary (NUCLEO-F411RE, feature `board`) and reports its flash/RAM, builds
 #    the replay binaries (f32, I8F24) for Cortex-M4F, M3 and M0 (and, through replay.sh, for
 #    MIPS32 4KEc with nightly -Zbuild-std=core), runs the firmware crate's host unit tests;
-# 3. runs the host replay (`attitude replay --scalar S`, from attitude-cli) and the QEMU
-#    replays on BROAD recordings and compares their outputs byte for byte;
+# 3. runs the host replay (`attitude replay --scalar S --mag-cal off`, from attitude-cli:
+#    AhrsConfig::default(), as the firmware) and the QEMU replays on BROAD recordings and
+#    compares their outputs byte for byte;
 # 4. checks the instructions per filter update against examples/firmware/budgets.txt.
 #
 # Recordings: ../shared/data/broad beside the checkout (override with ATTITUDE_SHARED=DIR);
@@ -87,7 +88,7 @@ for r in "${runs[@]}"; do
     read -r cpu scalar tag rec <<<"$r"
     hout="$work/host-$scalar-$tag.csv"
     if [ -z "${host_done[$scalar-$tag]:-}" ]; then
-        "$host" replay --scalar "$scalar" --out "$hout" "$rec"
+        "$host" replay --scalar "$scalar" --mag-cal off --out "$hout" "$rec"
         host_done[$scalar-$tag]=1
     fi
     say "QEMU replay: $cpu $scalar on $(basename "$rec")"

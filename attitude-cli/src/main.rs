@@ -131,13 +131,15 @@ struct ReplayArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Ahrs magnetometer calibration: a known one (the JSON of `attitude calibrate ellipsoid`
-    /// or `gyro-aided`, x^ = A x + B), or the online calibration `on` or `off` [default: off,
-    /// AhrsConfig's default].
+    /// or `gyro-aided`, x^ = A x + B), or the online calibration `on` or `off` [default: on;
+    /// AhrsConfig's default is off, for the microcontrollers' instruction budgets]. The online
+    /// one changes nothing until it is determined (a calibrated magnetometer's estimates are
+    /// byte-identical with it off), and the learnt estimate is printed at the end.
     #[arg(long, value_name = "FILE.json|on|off")]
     mag_cal: Option<String>,
-    /// With `--mag-cal on` and one recording: write the online calibration learnt by its end
-    /// to FILE.json (the form `--mag-cal FILE.json` loads, as a device saves it at power-off);
-    /// fails, writing nothing, if it was not applied by then.
+    /// With the online calibration (`--mag-cal on`, the default) and one recording: write the
+    /// calibration learnt by its end to FILE.json (the form `--mag-cal FILE.json` loads, as a
+    /// device saves it at power-off); fails, writing nothing, if it was not applied by then.
     #[arg(long, value_name = "FILE.json")]
     save_mag_cal: Option<PathBuf>,
     /// Ahrs gyroscope calibration: a known one (JSON `{"a": [[..]; 3], "b": [..]}`, the rate
@@ -303,8 +305,7 @@ fn run_study(a: StudyArgs) -> ExitCode {
 fn run_replay(a: ReplayArgs) -> ExitCode {
     let mut ahrs = attitude::ahrs::AhrsConfig::default();
     match a.mag_cal.as_deref() {
-        None => {}
-        Some("on") => ahrs.mag_online_calibration = true,
+        None | Some("on") => ahrs.mag_online_calibration = true,
         Some("off") => ahrs.mag_online_calibration = false,
         Some(file) => {
             let known = std::fs::read_to_string(file)
@@ -340,7 +341,10 @@ fn run_replay(a: ReplayArgs) -> ExitCode {
         max_gap: a.max_gap,
     };
     if a.save_mag_cal.is_some() && !opts.ahrs.mag_online_calibration {
-        return fail("--save-mag-cal needs --mag-cal on (the online calibration)");
+        return fail("--save-mag-cal needs the online calibration (--mag-cal on, the default)");
+    }
+    if a.save_mag_cal.is_some() && opts.preset != Preset::Ahrs {
+        return fail("--save-mag-cal needs the Ahrs estimator (--preset ahrs, the default)");
     }
     if a.input.is_dir() {
         if a.save_mag_cal.is_some() {

@@ -384,7 +384,7 @@ fn gyro_aided_calibration_loads_into_replay() {
         let at = e.find("9D total ").expect("BROAD metrics") + 9;
         e[at..].split(',').next().unwrap().trim().parse().unwrap()
     };
-    let raw = total(&[]);
+    let raw = total(&["--mag-cal", "off"]);
     let calibrated = total(&["--mag-cal", cal.to_str().unwrap()]);
     println!("9D total: uncalibrated {raw:.3}°, with the gyro-aided calibration {calibrated:.3}°");
     assert!(raw > 20.0, "the distortion must matter: {raw}");
@@ -401,12 +401,12 @@ fn gyro_aided_calibration_loads_into_replay() {
     assert!(stderr(&o).contains("--mag-cal"), "{}", stderr(&o));
 }
 
-/// The online magnetometer calibration (`replay --mag-cal on`) on the same distorted trial 02:
-/// it is applied during the movement, so the whole-phase 9D total falls well below the
-/// uncalibrated 44° (docs/accuracy.md: 24.1° in f32; issue 13's target, +1° over the
-/// undistorted 1.309°, is not met), and on the undistorted trial it is never applied, so the
-/// figure is exactly the default's. I8F24 makes the same gating decisions: within 0.05° of f32
-/// (issue 13's target; measured 24.0833 against 24.0847).
+/// The online magnetometer calibration (`replay --mag-cal on`, the replay's default) on the
+/// same distorted trial 02: it is applied during the movement, so the whole-phase 9D total
+/// falls well below the uncalibrated 44° (docs/accuracy.md: 24.1° in f32; issue 13's target,
+/// +1° over the undistorted 1.309°, is not met), and on the undistorted trial it is never
+/// applied, so the figure is exactly that with it off. I8F24 makes the same gating decisions:
+/// within 0.05° of f32 (issue 13's target; measured 24.0840 against 24.0852).
 #[test]
 fn online_calibration_on_a_distorted_trial() {
     let dir = scratch("online-calibration");
@@ -426,11 +426,16 @@ fn online_calibration_on_a_distorted_trial() {
     let total = |extra: &[&str], file: &str| total_in("f32", extra, file);
     let distorted = trial.to_str().unwrap();
     let (off, on) = (
-        total(&[], distorted),
+        total(&["--mag-cal", "off"], distorted),
         total(&["--mag-cal", "on"], distorted),
     );
+    // the replay's default is on
+    assert_eq!(total(&[], distorted), on);
     let clean = data("broad/02_undisturbed_slow_rotation_B.csv.gz");
-    let (clean_off, clean_on) = (total(&[], &clean), total(&["--mag-cal", "on"], &clean));
+    let (clean_off, clean_on) = (
+        total(&["--mag-cal", "off"], &clean),
+        total(&["--mag-cal", "on"], &clean),
+    );
     let on_fixed = total_in("i8f24", &["--mag-cal", "on"], distorted);
     println!("distorted: off {off:.3}°, online {on:.3}° (I8F24 {on_fixed:.4}°); undistorted: off {clean_off:.4}°, online {clean_on:.4}°");
     assert!(off > 40.0 && on < 30.0, "{off} {on}");
@@ -445,8 +450,8 @@ fn online_calibration_on_a_distorted_trial() {
 /// power cycles: `replay --mag-cal on --save-mag-cal cal.json` on distorted trial 02 prints the
 /// estimate and writes it; `replay --mag-cal cal.json` on the same recording then starts
 /// calibrated, so the whole-phase 9D total is within issue 13's +1° of the undistorted 1.309°
-/// (against 24° learning from a cold start). Refused: `--save-mag-cal` without `--mag-cal on`,
-/// or with a folder input; on the undistorted trial the calibration is never applied, so
+/// (against 24° learning from a cold start). Refused: `--save-mag-cal` with `--mag-cal off`,
+/// another estimator or a folder input; on the undistorted trial the calibration is never applied, so
 /// nothing is written and the exit status is 1.
 #[test]
 fn saved_mag_calibration_starts_calibrated() {
@@ -485,9 +490,9 @@ fn saved_mag_calibration_starts_calibrated() {
     println!("learning from cold {cold:.4}°, from the saved calibration {warm:.4}°, hard iron off by {error:.4} |B|");
     assert!(warm < 1.309 + 1.0 && cold > 20.0, "{cold} {warm}");
 
-    let no_online = replay(&["--save-mag-cal", cal_s], trial_s);
+    let no_online = replay(&["--mag-cal", "off", "--save-mag-cal", cal_s], trial_s);
     assert_eq!(no_online.status.code(), Some(1));
-    assert!(stderr(&no_online).contains("--save-mag-cal needs --mag-cal on"));
+    assert!(stderr(&no_online).contains("--save-mag-cal needs the online calibration"));
     let folder = attitude(&[
         "replay",
         "--mag-cal",
@@ -500,6 +505,12 @@ fn saved_mag_calibration_starts_calibrated() {
     ]);
     assert_eq!(folder.status.code(), Some(1));
     assert!(stderr(&folder).contains("takes one recording"));
+    let filter = replay(
+        &["--preset", "complementary", "--save-mag-cal", cal_s],
+        trial_s,
+    );
+    assert_eq!(filter.status.code(), Some(1));
+    assert!(stderr(&filter).contains("needs the Ahrs estimator"));
     let unused = dir.join("unused.json");
     let clean = data("broad/02_undisturbed_slow_rotation_B.csv.gz");
     let never = replay(

@@ -17,8 +17,12 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 TRIAL = REPO / "tests" / "data" / "broad" / "02_undisturbed_slow_rotation_B.csv.gz"
 
-#: The Rust replay tool, run from the repository root; options and the file follow.
-REPLAY_COMMAND = ["cargo", "run", "--release", "--quiet", "-p", "attitude-cli", "--", "replay"]
+#: The Rust replay tool, run from the repository root, with `AhrsConfig::default()` (the
+#: Python defaults: the replay's own default turns the online magnetometer calibration on);
+#: options and the file follow.
+REPLAY_COMMAND = [
+    "cargo", "run", "--release", "--quiet", "-p", "attitude-cli", "--", "replay", "--mag-cal", "off"
+]
 
 
 @functools.lru_cache(maxsize=None)
