@@ -84,18 +84,25 @@ impl<T: Real> Estimator<T> for Ahrs<T> {
             return Err(Error::LengthMismatch);
         }
         let mut counts = BatchCounts::default();
-        let mut run = Run::new();
+        let (mut run_a, mut run_b) = (Run::new(), Run::new());
+        let (mut run, mut next) = (&mut run_a, &mut run_b);
+        // `run` already holds the samples from `i` on (gathered during the previous block)
+        let mut gathered = false;
         let mut i = 0;
         while i < samples.len() {
             let (rest, mut out) = (&samples[i..], out.tail(i));
-            let (r, c, o) = (&mut run, &mut counts, &mut out);
+            let (r, x, c, o) = (&mut *run, &mut *next, &mut counts, &mut out);
             // the run's configuration branches, taken once per run
-            i += match (self.c.adjust_inputs, rest[0].mag.is_some()) {
-                (false, true) => self.run_block::<false, true>(r, rest, o, c),
-                (false, false) => self.run_block::<false, false>(r, rest, o, c),
-                (true, true) => self.run_block::<true, true>(r, rest, o, c),
-                (true, false) => self.run_block::<true, false>(r, rest, o, c),
+            let (k, g) = match (self.c.adjust_inputs, rest[0].mag.is_some()) {
+                (false, true) => self.run_block::<false, true>(r, x, gathered, rest, o, c),
+                (false, false) => self.run_block::<false, false>(r, x, gathered, rest, o, c),
+                (true, true) => self.run_block::<true, true>(r, x, gathered, rest, o, c),
+                (true, false) => self.run_block::<true, false>(r, x, gathered, rest, o, c),
             };
+            if g {
+                core::mem::swap(&mut run, &mut next);
+            }
+            (i, gathered) = (i + k, g);
         }
         Ok(counts)
     }
@@ -350,15 +357,19 @@ impl<T: Real> Ahrs<T> {
     fn run_block<const ADJUST: bool, const MAG: bool>(
         &mut self,
         r: &mut Run<T>,
+        next: &mut Run<T>,
+        gathered: bool,
         samples: &[Sample<T>],
         out: &mut BatchOutput<'_, T>,
         counts: &mut BatchCounts,
-    ) -> usize {
+    ) -> (usize, bool) {
         if !self.s.started {
             self.run_one(&samples[0], out, 0, counts);
-            return 1;
+            return (1, false);
         }
-        r.gather::<ADJUST, MAG>(&self.c, samples, self.s.blk_t);
+        if !gathered {
+            r.gather::<ADJUST, MAG>(&self.c, samples, self.s.blk_t);
+        }
         r.steps(&self.s.bias);
         r.orientations(&self.s.q, out.quaternions);
         r.rotations::<MAG>(&self.s);
@@ -369,7 +380,7 @@ impl<T: Real> Ahrs<T> {
             for (j, sample) in samples.iter().enumerate().take(n) {
                 self.run_one(sample, out, j, counts);
             }
-            return n;
+            return (n, false);
         };
         if n > 0 {
             let status = self.s.status;
@@ -385,17 +396,28 @@ impl<T: Real> Ahrs<T> {
             }
         }
         if n == samples.len() {
-            return n;
+            return (n, false);
         }
-        match self.block_end(r, n, n_in) {
+        let gathered = match self.block_end(r, n, n_in) {
             Some(e) => {
+                // the next run's samples, which do not depend on the correction (a block
+                // starts after it), gathered before it so that the two overlap
+                let after = &samples[n + 1..];
+                let pre = after.first().is_some_and(|x| x.mag.is_some() == MAG);
+                if pre {
+                    next.gather::<ADJUST, MAG>(&self.c, after, T::zero());
+                }
                 let outcome = self.correct(&e);
                 counts.add(&outcome);
                 out.write(n, self.quaternion(), || self.s.bias, outcome);
+                pre && outcome.is_ok()
             }
-            None => self.run_one(&samples[n], out, n, counts),
-        }
-        n + 1
+            None => {
+                self.run_one(&samples[n], out, n, counts);
+                false
+            }
+        };
+        (n + 1, gathered)
     }
 
     /// The run's sample `j`, if it ends the block and passes its check (`n_in`: the samples
