@@ -13,6 +13,12 @@
 //! configuration's branches (known calibrations and mounting, a magnetometer or not), the
 //! status and the counts are taken once per run.
 //!
+//! The copy into columns depends on nothing the correction computes (a block starts empty
+//! after it), so the next block's run is gathered, into a second set of columns, before the
+//! current block's correction: the processor then runs the copy alongside the correction's
+//! long dependency chain instead of after it. The next block's other steps wait for the
+//! correction (they need its `q`, bias or rest low-passes).
+//!
 //! Every value is computed by the kernels of the per-sample path ([`Ahrs::update`]) in the same
 //! order, so the outputs are the per-sample path's bit for bit (`tests/ahrs/batch.rs`, in every
 //! scalar type). What the runs do not cover goes through the per-sample path itself: the first
@@ -70,8 +76,9 @@ impl<T: Real> Estimator<T> for Ahrs<T> {
     /// See [`Estimator::update_batch_into`] (which [`Estimator::update_batch`] and
     /// [`Estimator::update_batch_with_outcomes`] call). `Ahrs` runs the samples correction
     /// block by correction block, each step of the per-sample path over a whole block before
-    /// the next (the same operations in the same order: the same bits); a block's run of up to
-    /// 32 samples lives on the stack, about 4 KB for 32-bit scalar types, 8 KB for 64-bit ones.
+    /// the next (the same operations in the same order: the same bits); two runs of up to 32
+    /// samples (a block's and the next one's, gathered during its correction) live on the
+    /// stack, about 8 KB for 32-bit scalar types, 16 KB for 64-bit ones.
     /// Only a correction (or a sample through the per-sample path) changes the bias and the
     /// status, so the samples of a run inside a block share one bias and one outcome, which
     /// are written after the run when asked for.
