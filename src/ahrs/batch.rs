@@ -13,6 +13,12 @@
 //! configuration's branches (known calibrations and mounting, a magnetometer or not), the
 //! status and the counts are taken once per run.
 //!
+//! The copy into columns depends on nothing the correction computes (a block starts empty
+//! after it), so the next block's run is gathered, into a second set of columns, before the
+//! current block's correction: the processor then runs the copy alongside the correction's
+//! long dependency chain instead of after it. The next block's other steps wait for the
+//! correction (they need its `q`, bias or rest low-passes).
+//!
 //! Every value is computed by the kernels of the per-sample path ([`Ahrs::update`]) in the same
 //! order, so the outputs are the per-sample path's bit for bit (`tests/ahrs/batch.rs`, in every
 //! scalar type). What the runs do not cover goes through the per-sample path itself: the first
@@ -70,8 +76,9 @@ impl<T: Real> Estimator<T> for Ahrs<T> {
     /// See [`Estimator::update_batch_into`] (which [`Estimator::update_batch`] and
     /// [`Estimator::update_batch_with_outcomes`] call). `Ahrs` runs the samples correction
     /// block by correction block, each step of the per-sample path over a whole block before
-    /// the next (the same operations in the same order: the same bits); a block's run of up to
-    /// 32 samples lives on the stack, about 4 KB for 32-bit scalar types, 8 KB for 64-bit ones.
+    /// the next (the same operations in the same order: the same bits); two runs of up to 32
+    /// samples (a block's and the next one's, gathered during its correction) live on the
+    /// stack, about 8 KB for 32-bit scalar types, 16 KB for 64-bit ones.
     /// Only a correction (or a sample through the per-sample path) changes the bias and the
     /// status, so the samples of a run inside a block share one bias and one outcome, which
     /// are written after the run when asked for.
@@ -84,18 +91,25 @@ impl<T: Real> Estimator<T> for Ahrs<T> {
             return Err(Error::LengthMismatch);
         }
         let mut counts = BatchCounts::default();
-        let mut run = Run::new();
+        let (mut run_a, mut run_b) = (Run::new(), Run::new());
+        let (mut run, mut next) = (&mut run_a, &mut run_b);
+        // `run` already holds the samples from `i` on (gathered during the previous block)
+        let mut gathered = false;
         let mut i = 0;
         while i < samples.len() {
             let (rest, mut out) = (&samples[i..], out.tail(i));
-            let (r, c, o) = (&mut run, &mut counts, &mut out);
+            let (r, x, c, o) = (&mut *run, &mut *next, &mut counts, &mut out);
             // the run's configuration branches, taken once per run
-            i += match (self.c.adjust_inputs, rest[0].mag.is_some()) {
-                (false, true) => self.run_block::<false, true>(r, rest, o, c),
-                (false, false) => self.run_block::<false, false>(r, rest, o, c),
-                (true, true) => self.run_block::<true, true>(r, rest, o, c),
-                (true, false) => self.run_block::<true, false>(r, rest, o, c),
+            let (k, g) = match (self.c.adjust_inputs, rest[0].mag.is_some()) {
+                (false, true) => self.run_block::<false, true>(r, x, gathered, rest, o, c),
+                (false, false) => self.run_block::<false, false>(r, x, gathered, rest, o, c),
+                (true, true) => self.run_block::<true, true>(r, x, gathered, rest, o, c),
+                (true, false) => self.run_block::<true, false>(r, x, gathered, rest, o, c),
             };
+            if g {
+                core::mem::swap(&mut run, &mut next);
+            }
+            (i, gathered) = (i + k, g);
         }
         Ok(counts)
     }
@@ -350,15 +364,19 @@ impl<T: Real> Ahrs<T> {
     fn run_block<const ADJUST: bool, const MAG: bool>(
         &mut self,
         r: &mut Run<T>,
+        next: &mut Run<T>,
+        gathered: bool,
         samples: &[Sample<T>],
         out: &mut BatchOutput<'_, T>,
         counts: &mut BatchCounts,
-    ) -> usize {
+    ) -> (usize, bool) {
         if !self.s.started {
             self.run_one(&samples[0], out, 0, counts);
-            return 1;
+            return (1, false);
         }
-        r.gather::<ADJUST, MAG>(&self.c, samples, self.s.blk_t);
+        if !gathered {
+            r.gather::<ADJUST, MAG>(&self.c, samples, self.s.blk_t);
+        }
         r.steps(&self.s.bias);
         r.orientations(&self.s.q, out.quaternions);
         r.rotations::<MAG>(&self.s);
@@ -369,7 +387,7 @@ impl<T: Real> Ahrs<T> {
             for (j, sample) in samples.iter().enumerate().take(n) {
                 self.run_one(sample, out, j, counts);
             }
-            return n;
+            return (n, false);
         };
         if n > 0 {
             let status = self.s.status;
@@ -385,17 +403,28 @@ impl<T: Real> Ahrs<T> {
             }
         }
         if n == samples.len() {
-            return n;
+            return (n, false);
         }
-        match self.block_end(r, n, n_in) {
+        let gathered = match self.block_end(r, n, n_in) {
             Some(e) => {
+                // the next run's samples, which do not depend on the correction (a block
+                // starts after it), gathered before it so that the two overlap
+                let after = &samples[n + 1..];
+                let pre = after.first().is_some_and(|x| x.mag.is_some() == MAG);
+                if pre {
+                    next.gather::<ADJUST, MAG>(&self.c, after, T::zero());
+                }
                 let outcome = self.correct(&e);
                 counts.add(&outcome);
                 out.write(n, self.quaternion(), || self.s.bias, outcome);
+                pre && outcome.is_ok()
             }
-            None => self.run_one(&samples[n], out, n, counts),
-        }
-        n + 1
+            None => {
+                self.run_one(&samples[n], out, n, counts);
+                false
+            }
+        };
+        (n + 1, gathered)
     }
 
     /// The run's sample `j`, if it ends the block and passes its check (`n_in`: the samples
