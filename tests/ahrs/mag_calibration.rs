@@ -250,6 +250,33 @@ fn converges_random_hard_and_soft_iron_i8f24() {
 }
 
 /// Bounds of the convergence tests (|B| units; see the measured figures they print).
+/// A hard iron against the field at the start (`b = −0.5 B`, so the first reading's norm `N₀`
+/// is half the field's) and block errors of 3 % of |B| per axis (the size of real model errors:
+/// orientation errors, an inhomogeneous field): the block noises scale with the larger of `N₀`
+/// and the estimated field, so the chi-square gate keeps the blocks and the calibration is
+/// determined, hard iron within 0.01 |B|. (With the noises relative to `N₀` alone, 1 % of |B|
+/// here, most blocks failed the gate, learning restarted again and again and nothing was
+/// determined.)
+fn hard_iron_against_the_field<T: Real>(unit: f64) {
+    let f = field(1.0);
+    let case = Case {
+        b: f.map(|x| -0.5 * x),
+        s: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+    };
+    let cal = tumble::<T>(&case, unit, 0.03, 3000, 11);
+    let error = hard_iron_error(&cal, &case, unit);
+    println!("{}: hard iron error {error:.5} |B|", T::NAME);
+    assert!(cal.determined(), "{}: not determined", T::NAME);
+    assert!(error < 0.01, "{}: hard iron error {error}", T::NAME);
+}
+
+#[test]
+fn hard_iron_against_the_field_is_learnt() {
+    hard_iron_against_the_field::<f64>(50.0);
+    hard_iron_against_the_field::<f32>(50.0);
+    hard_iron_against_the_field::<I8F24>(1.0);
+}
+
 const B_BOUND: f64 = 0.002;
 const S_BOUND: f64 = 0.005;
 
