@@ -55,7 +55,11 @@
 //! axis moves another's horizontal projection; a rotation about the vertical only is not
 //! observed (the magnetometer is not used: a disturbed or uncalibrated field would teach the
 //! gyroscope its errors). Steady rotations confound scale and bias; back-and-forth motion
-//! separates them. The covariance says what is observed.
+//! separates them. Back-and-forth rotation at frequency `f` confounds scale and lever arm
+//! instead: the drift a scale error `ε` builds has the signature of a lever of `g ε / (2π f)²`
+//! (1 % at 1 Hz: 2.5 mm), so there the scale is observed only as well as the lever-arm model
+//! fits the motion. Under translations whose accelerations dwarf the tilt's `g ε θ`, the scale
+//! is not observed at all. The covariance says what is observed.
 //!
 //! # Gating rule (a window updates the estimate only if all hold)
 //! 1. **Excitation**: the window turned by at least [`MIN_TURN`] (the L1 norm of the block
