@@ -5,6 +5,7 @@
 //! would compile every method of the trait for every scalar type, the batch updates that the
 //! tools never call among them.
 
+use attitude::ahrs::mag_calibration::MagCalibrationEstimate;
 use attitude::ahrs::{Ahrs, AhrsConfig};
 use attitude::filter::{ComplementaryFilter, Config};
 use attitude::integrate::Exponential;
@@ -47,45 +48,48 @@ impl std::fmt::Display for GyroCalibration {
     }
 }
 
-/// The online magnetometer calibration's estimate in f64 (see
-/// [`attitude::ahrs::mag_calibration::MagCalibrationEstimate`]); as JSON (`a`, `b`, the hard iron,
-/// its standard deviation and the flags) it loads into `attitude replay --mag-cal FILE.json`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
-pub struct MagCalibration {
-    /// `A` of the calibration `x̂ = A x + B`.
-    pub a: [[f64; 3]; 3],
-    /// `B` (reading units).
-    pub b: [f64; 3],
-    /// The hard iron (reading units).
-    pub hard_iron: [f64; 3],
-    /// Its standard deviation per axis.
-    pub hard_iron_sigma: [f64; 3],
-    /// The estimate is determined.
-    pub determined: bool,
-    /// It is applied to the heading.
-    pub applied: bool,
+/// The online magnetometer calibration's estimate in f64 (the library's
+/// [`MagCalibrationEstimate`]), as the replay prints it and saves it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MagCalibration(pub MagCalibrationEstimate<f64>);
+
+impl MagCalibration {
+    /// The JSON `attitude replay --save-mag-cal` writes: `a` and `b` of `x̂ = A x + B` (what
+    /// `--mag-cal FILE.json` loads), the hard iron, its standard deviation and the flags.
+    pub fn json(&self) -> serde_json::Value {
+        let e = &self.0;
+        serde_json::json!({
+            "a": e.calibration.a,
+            "b": e.calibration.b,
+            "hard_iron": e.hard_iron,
+            "hard_iron_sigma": e.hard_iron_sigma,
+            "determined": e.determined,
+            "applied": e.applied,
+        })
+    }
 }
 
 impl std::fmt::Display for MagCalibration {
     /// `magnetometer calibration (online, applied): hard iron [..] ± [..]; A [[..]], B [..]`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let e = &self.0;
         let v = |v: &[f64; 3], p: usize| {
             let c: Vec<String> = v.iter().map(|x| format!("{x:.p$}")).collect();
             format!("[{}]", c.join(", "))
         };
-        let state = match (self.applied, self.determined) {
+        let state = match (e.applied, e.determined) {
             (true, _) => "applied",
             (false, true) => "determined, not applied",
             (false, false) => "not determined",
         };
-        let rows: Vec<String> = self.a.iter().map(|r| v(r, 5)).collect();
+        let rows: Vec<String> = e.calibration.a.iter().map(|r| v(r, 5)).collect();
         write!(
             f,
             "magnetometer calibration (online, {state}): hard iron {} ± {}; x^ = A x + B, A [{}], B {}",
-            v(&self.hard_iron, 4),
-            v(&self.hard_iron_sigma, 4),
+            v(&e.hard_iron, 4),
+            v(&e.hard_iron_sigma, 4),
             rows.join(", "),
-            v(&self.b, 4)
+            v(&e.calibration.b, 4)
         )
     }
 }
@@ -239,19 +243,10 @@ impl<T: Real> Estimator<T> {
 
     /// The online magnetometer calibration's estimate in f64 (`Ahrs` only).
     pub fn mag_calibration(&self) -> Option<MagCalibration> {
-        let Inner::Ahrs(ahrs) = &self.0 else {
-            return None;
-        };
-        let e = ahrs.mag_calibration();
-        let v = |x: [T; 3]| x.map(|c| c.to_f64());
-        Some(MagCalibration {
-            a: e.calibration.a.map(v),
-            b: v(e.calibration.b),
-            hard_iron: v(e.hard_iron),
-            hard_iron_sigma: v(e.hard_iron_sigma),
-            determined: e.determined,
-            applied: e.applied,
-        })
+        match &self.0 {
+            Inner::Ahrs(ahrs) => Some(MagCalibration(ahrs.mag_calibration().to_f64())),
+            Inner::Complementary(_) => None,
+        }
     }
 
     /// The gyroscope bias estimate (rad/s).

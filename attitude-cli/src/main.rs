@@ -381,13 +381,13 @@ fn run_replay(a: ReplayArgs) -> ExitCode {
 /// Writes the learnt magnetometer calibration as JSON (`--save-mag-cal`), if it was applied.
 fn save_mag_calibration(path: &Path, cal: Option<&estimators::MagCalibration>) -> ExitCode {
     let name = path.display();
-    let Some(cal) = cal.filter(|c| c.applied) else {
+    let Some(cal) = cal.filter(|c| c.0.applied) else {
         return fail(&format!(
             "--save-mag-cal {name}: the online calibration was not applied by the end of the \
              recording (too little rotation, or a disturbed field); nothing written"
         ));
     };
-    let text = match attitude_cli::json::to_string(cal) {
+    let text = match attitude_cli::json::to_string(&cal.json()) {
         Ok(t) => t + "\n",
         Err(e) => return fail(&format!("--save-mag-cal {name}: {e}")),
     };

@@ -447,9 +447,13 @@ impl PyAhrs {
         if let Some(e) = self.core.engine.mag_calibration() {
             d.set_item(
                 "a",
-                array(py, e.a.iter().flatten().copied().collect(), &[3, 3])?,
+                array(
+                    py,
+                    e.calibration.a.iter().flatten().copied().collect(),
+                    &[3, 3],
+                )?,
             )?;
-            d.set_item("b", array(py, e.b.to_vec(), &[3])?)?;
+            d.set_item("b", array(py, e.calibration.b.to_vec(), &[3])?)?;
             d.set_item("hard_iron", array(py, e.hard_iron.to_vec(), &[3])?)?;
             d.set_item(
                 "hard_iron_sigma",

@@ -18,7 +18,7 @@
 //!
 //! A rejected sample leaves the state untouched and keeps the previous estimate and flags.
 
-use attitude::ahrs::mag_calibration::Calibration;
+use attitude::ahrs::mag_calibration::{Calibration, MagCalibrationEstimate};
 use attitude::ahrs::{Ahrs, AhrsConfig};
 use attitude::filter::{ComplementaryFilter, Config};
 use attitude::integrate::{Exponential, RenormMethod, RenormPolicy};
@@ -800,7 +800,7 @@ pub trait Engine: Send + Sync {
     /// Back to the initial state.
     fn reset(&mut self);
     /// The online magnetometer calibration's estimate (`Ahrs` only).
-    fn mag_calibration(&self) -> Option<MagCalibrationValues>;
+    fn mag_calibration(&self) -> Option<MagCalibrationEstimate<f64>>;
     /// The online gyroscope calibration's estimate (`Ahrs` only).
     fn gyro_calibration(&self) -> Option<GyroCalibrationValues>;
 }
@@ -818,23 +818,6 @@ pub struct GyroCalibrationValues {
     pub applied: [[bool; 3]; 3],
 }
 
-/// [`attitude::ahrs::mag_calibration::MagCalibrationEstimate`] in `f64`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MagCalibrationValues {
-    /// `A` of `x̂ = A x + B`, row-major.
-    pub a: [[f64; 3]; 3],
-    /// `B`.
-    pub b: [f64; 3],
-    /// The hard iron (reading units).
-    pub hard_iron: [f64; 3],
-    /// Its standard deviation per axis.
-    pub hard_iron_sigma: [f64; 3],
-    /// The calibration is determined.
-    pub determined: bool,
-    /// It is applied to the heading.
-    pub applied: bool,
-}
-
 /// An estimator in scalar type `T` and what the library's [`Estimator`] trait does not give:
 /// the flags, the readouts and the reset. The per-sample calls go through [`Estimator`]
 /// (statically: `Wrapped<K>` is monomorphised per estimator and scalar type).
@@ -848,7 +831,7 @@ trait Kernel: Send + Sync {
     fn euler3(&self) -> Result<[f64; 3], Error>;
     fn status_list(&self) -> Vec<(&'static str, StatusValue)>;
     fn reset_state(&mut self);
-    fn mag_calibration(&self) -> Option<MagCalibrationValues> {
+    fn mag_calibration(&self) -> Option<MagCalibrationEstimate<f64>> {
         None
     }
 }
@@ -892,17 +875,8 @@ impl<T: Real + Send + Sync> Kernel for AhrsKernel<T> {
     fn reset_state(&mut self) {
         self.f.reset();
     }
-    fn mag_calibration(&self) -> Option<MagCalibrationValues> {
-        let e = self.f.mag_calibration();
-        let v = |x: [T; 3]| x.map(|c| c.to_f64());
-        Some(MagCalibrationValues {
-            a: e.calibration.a.map(v),
-            b: v(e.calibration.b),
-            hard_iron: v(e.hard_iron),
-            hard_iron_sigma: v(e.hard_iron_sigma),
-            determined: e.determined,
-            applied: e.applied,
-        })
+    fn mag_calibration(&self) -> Option<MagCalibrationEstimate<f64>> {
+        Some(self.f.mag_calibration().to_f64())
     }
 }
 
@@ -1201,7 +1175,7 @@ impl<K: Kernel> Engine for Wrapped<K> {
     fn reset(&mut self) {
         self.k.reset_state();
     }
-    fn mag_calibration(&self) -> Option<MagCalibrationValues> {
+    fn mag_calibration(&self) -> Option<MagCalibrationEstimate<f64>> {
         self.k.mag_calibration()
     }
     fn gyro_calibration(&self) -> Option<GyroCalibrationValues> {

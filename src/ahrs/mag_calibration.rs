@@ -235,6 +235,23 @@ pub struct MagCalibrationEstimate<T> {
     pub applied: bool,
 }
 
+impl<T: Real> MagCalibrationEstimate<T> {
+    /// The estimate in `f64` (each value by [`Real::to_f64`]), for printing and saving.
+    pub fn to_f64(&self) -> MagCalibrationEstimate<f64> {
+        let v = |x: [T; 3]| x.map(|c| c.to_f64());
+        MagCalibrationEstimate {
+            calibration: Calibration {
+                a: self.calibration.a.map(v),
+                b: v(self.calibration.b),
+            },
+            hard_iron: v(self.hard_iron),
+            hard_iron_sigma: v(self.hard_iron_sigma),
+            determined: self.determined,
+            applied: self.applied,
+        }
+    }
+}
+
 /// What a block did to the calibration.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BlockOutcome {
