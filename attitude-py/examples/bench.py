@@ -26,6 +26,9 @@ The rows (``attitude._attitude._bench_rust_loop`` times the Rust ones, GIL relea
   ``dtype="float64"``.
 * "attitude.Ahrs f32 update_batch": the whole call from Python (argument checks, the batch,
   the output arrays), in the default dtype (float32); "..., dtype=float64": float64 outputs.
+* "..., outputs='quaternion'": the same call returning the quaternion only, the output of the
+  Rust batch path (``update_batch(..., outputs="quaternion")``): the same work as the
+  baseline "from f64", so the difference is what the Python call adds.
 
 Each figure is the fastest of REPEATS passes (default 7), interleaved so all see the same
 machine load; the imufusion loop (with ``compare.py``'s settings) runs REPEATS // 3 passes.
@@ -58,13 +61,18 @@ def main(repeats=7):
     ts = float(np.median(dt))
     bench = attitude._attitude._bench_rust_loop
     keys = (
-        "python", "python_f64", "rust", "rust_f64", "rust_all", "rust_fresh", "engine", "engine_f64"
+        "python", "python_f64", "python_q", "rust", "rust_f64", "rust_all", "rust_fresh",
+        "engine", "engine_f64",
     )
     res = {k: [] for k in keys}
     for _ in range(repeats):
-        for key, dtype in (("python", None), ("python_f64", "float64")):
+        for key, dtype, outputs in (
+            ("python", None, None),
+            ("python_f64", "float64", None),
+            ("python_q", None, "quaternion"),
+        ):
             call = lambda: attitude.Ahrs(scalar="f32", dtype=dtype).update_batch(
-                gyr, acc, mag, dt=dt
+                gyr, acc, mag, dt=dt, outputs=outputs
             )
             res[key].append(best(call, 1) / n)
         for key, mode in (
@@ -76,7 +84,7 @@ def main(repeats=7):
             ("engine_f64", "engine_f64"),
         ):
             res[key].append(bench(gyr, acc, mag, dt, "f32", 1, mode)[0])
-    py, py64, rs, rf, ra, rfr, en, en64 = (min(res[k]) for k in keys)
+    py, py64, pyq, rs, rf, ra, rfr, en, en64 = (min(res[k]) for k in keys)
     rows = [
         ("Rust update_batch, converted", rs),
         ("Rust update_batch, from f64", rf),
@@ -86,6 +94,7 @@ def main(repeats=7):
         ("bindings' loop, float64 outputs", en64),
         ("attitude.Ahrs f32 update_batch", py),
         ("..., dtype=float64", py64),
+        ("..., outputs='quaternion'", pyq),
     ]
     try:
         import vqf
@@ -119,6 +128,10 @@ def main(repeats=7):
     print(f"update_batch over its own loop run from Rust: {over(py, en)}")
     print(f"update_batch, dtype=float64, over the batch path from f64 rows: {over(py64, rf)}")
     print(f"update_batch, dtype=float64, over its own loop run from Rust: {over(py64, en64)}")
+    print(
+        "update_batch, outputs='quaternion', over the batch path from the same f64 rows: "
+        f"{over(pyq, rf)}"
+    )
 
 
 if __name__ == "__main__":

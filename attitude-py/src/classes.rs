@@ -7,7 +7,7 @@ use crate::convert::{
 };
 use crate::estimator::{
     new_ahrs, new_complementary, AhrsSpec, BatchIn, BatchOut, CfSpec, ConfigError, Engine, Frame,
-    OutputType, Sample, ScalarKind, StatusValue, Steps, Value, AHRS_KEYWORDS, CF_KEYWORDS,
+    OutputType, Outputs, Sample, ScalarKind, StatusValue, Steps, Value, AHRS_KEYWORDS, CF_KEYWORDS,
 };
 use numpy::PyUntypedArrayMethods;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -165,20 +165,75 @@ pub(crate) fn dt_arg<'py>(dt: &Bound<'py, PyAny>, n: usize) -> PyResult<DtArg<'p
     Ok(DtArg::Each(a))
 }
 
-/// `update_batch`'s dict of arrays from the batch's `n` outputs (no copy).
+/// `update_batch`'s dict of arrays from the batch's `n` outputs (no copy): the arrays
+/// `out.selected` names, in the order of [`Outputs::NAMES`].
 fn batch_dict<F: numpy::Element>(
     py: Python<'_>,
     out: BatchOut<F>,
     n: usize,
 ) -> PyResult<Bound<'_, PyDict>> {
     let dict = PyDict::new(py);
-    let quaternion = out.quaternion.into_flattened();
-    dict.set_item("quaternion", array(py, quaternion, &[n, 4])?)?;
-    dict.set_item("bias", array(py, out.bias.into_flattened(), &[n, 3])?)?;
-    dict.set_item("rest", bool_array(py, out.rest))?;
-    dict.set_item("mag_disturbed", bool_array(py, out.mag_disturbed))?;
-    dict.set_item("rejected", bool_array(py, out.rejected))?;
+    let selected = out.selected;
+    if selected.quaternion {
+        let quaternion = out.quaternion.into_flattened();
+        dict.set_item("quaternion", array(py, quaternion, &[n, 4])?)?;
+    }
+    if selected.bias {
+        dict.set_item("bias", array(py, out.bias.into_flattened(), &[n, 3])?)?;
+    }
+    if selected.rest {
+        dict.set_item("rest", bool_array(py, out.rest))?;
+    }
+    if selected.mag_disturbed {
+        dict.set_item("mag_disturbed", bool_array(py, out.mag_disturbed))?;
+    }
+    if selected.rejected {
+        dict.set_item("rejected", bool_array(py, out.rejected))?;
+    }
     Ok(dict)
+}
+
+/// `update_batch`'s `outputs` keyword: `None` for every array, a name, or an iterable of
+/// names from [`Outputs::NAMES`] (repeats allowed). `ValueError` naming `outputs` for another
+/// name or type.
+fn outputs_arg(outputs: Option<&Bound<'_, PyAny>>) -> PyResult<Outputs> {
+    let Some(obj) = outputs else {
+        return Ok(Outputs::ALL);
+    };
+    let known = || Outputs::NAMES.map(|n| format!("'{n}'")).join(", ");
+    let add = |set: Outputs, item: &Bound<'_, PyAny>| -> PyResult<Outputs> {
+        let name: String = item.extract().map_err(|_| {
+            value_error(
+                "outputs",
+                format!(
+                    "expected names of arrays ({}), got {}",
+                    known(),
+                    item.repr()
+                        .map_or_else(|_| "?".to_string(), |r| r.to_string())
+                ),
+            )
+        })?;
+        set.with(&name).ok_or_else(|| {
+            value_error(
+                "outputs",
+                format!("unknown array '{name}': expected one of {}", known()),
+            )
+        })
+    };
+    if obj.is_instance_of::<pyo3::types::PyString>() {
+        return add(Outputs::NONE, obj);
+    }
+    let items = obj.try_iter().map_err(|_| {
+        value_error(
+            "outputs",
+            format!("expected None, a name or a sequence of names ({})", known()),
+        )
+    })?;
+    let mut set = Outputs::NONE;
+    for item in items {
+        set = add(set, &item?)?;
+    }
+    Ok(set)
 }
 
 impl Core {
@@ -216,7 +271,9 @@ impl Core {
         acc: &Bound<'py, PyAny>,
         mag: Option<&Bound<'py, PyAny>>,
         dt: &Bound<'py, PyAny>,
+        outputs: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let selected = outputs_arg(outputs)?;
         let (g, n) = batch_rows(gyr, "gyr", 3, None)?;
         let (a, _) = batch_rows(acc, "acc", 3, Some((n, "gyr")))?;
         let m = mag
@@ -242,12 +299,12 @@ impl Core {
         let engine = &mut self.engine;
         match self.output {
             OutputType::F64 => {
-                let mut out = BatchOut::<f64>::default();
+                let mut out = BatchOut::<f64>::new(selected);
                 py.allow_threads(|| engine.update_batch(&inp, &mut out));
                 batch_dict(py, out, n)
             }
             OutputType::F32 => {
-                let mut out = BatchOut::<f32>::default();
+                let mut out = BatchOut::<f32>::new(selected);
                 py.allow_threads(|| engine.update_batch_f32(&inp, &mut out));
                 batch_dict(py, out, n)
             }
@@ -296,10 +353,14 @@ macro_rules! common_methods {
             ///
             /// Returns a dict of arrays: "quaternion" (N, 4) and "bias" (N, 3), the estimate
             /// after each sample in the estimator's `dtype`; "rest", "mag_disturbed" and
-            /// "rejected" (N,) bool. A rejected sample never raises: it is flagged, leaves the
-            /// state unchanged and gets the current estimate. ValueError (naming the argument)
-            /// for a wrong shape, dtype or length.
-            #[pyo3(signature = (gyr, acc, mag=None, *, dt))]
+            /// "rejected" (N,) bool. `outputs` (default None: all five) names the arrays to
+            /// return, a name or a sequence of names: the others are not computed, which
+            /// saves time and memory (outputs="quaternion" writes 16 bytes per sample in
+            /// float32 instead of 31; outputs=() only advances the state). A rejected sample
+            /// never raises: it is flagged, leaves the state unchanged and gets the current
+            /// estimate. ValueError (naming the argument) for a wrong shape, dtype or length,
+            /// or an unknown output name.
+            #[pyo3(signature = (gyr, acc, mag=None, *, dt, outputs=None))]
             fn update_batch<'py>(
                 &mut self,
                 py: Python<'py>,
@@ -307,8 +368,9 @@ macro_rules! common_methods {
                 acc: &Bound<'py, PyAny>,
                 mag: Option<&Bound<'py, PyAny>>,
                 dt: &Bound<'py, PyAny>,
+                outputs: Option<&Bound<'py, PyAny>>,
             ) -> PyResult<Bound<'py, PyDict>> {
-                self.core.update_batch(py, gyr, acc, mag, dt)
+                self.core.update_batch(py, gyr, acc, mag, dt, outputs)
             }
 
             /// The orientation quaternion [w, x, y, z] (w >= 0), shape (4,), in the estimator's

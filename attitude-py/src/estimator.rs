@@ -714,12 +714,73 @@ impl OutputType {
     }
 }
 
+/// The arrays a batch returns ([`BatchOut::selected`]): `update_batch`'s `outputs` keyword.
+/// The library always computes the quaternion; the bias and the sample's outcome (from which
+/// the flags come) are written only when one of them is asked for, and an array not asked for
+/// is neither converted nor allocated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outputs {
+    /// `"quaternion"`, `(N, 4)`.
+    pub quaternion: bool,
+    /// `"bias"`, `(N, 3)`.
+    pub bias: bool,
+    /// `"rest"`, `(N,)`.
+    pub rest: bool,
+    /// `"mag_disturbed"`, `(N,)`.
+    pub mag_disturbed: bool,
+    /// `"rejected"`, `(N,)`.
+    pub rejected: bool,
+}
+
+impl Outputs {
+    /// Every array (the default).
+    pub const ALL: Outputs = Outputs {
+        quaternion: true,
+        bias: true,
+        rest: true,
+        mag_disturbed: true,
+        rejected: true,
+    };
+    /// No array: the batch only advances the state.
+    pub const NONE: Outputs = Outputs {
+        quaternion: false,
+        bias: false,
+        rest: false,
+        mag_disturbed: false,
+        rejected: false,
+    };
+    /// The names, in the order of the dict.
+    pub const NAMES: [&'static str; 5] =
+        ["quaternion", "bias", "rest", "mag_disturbed", "rejected"];
+
+    /// This set with the array `name` added; `None` for an unknown name.
+    pub fn with(mut self, name: &str) -> Option<Self> {
+        match name {
+            "quaternion" => self.quaternion = true,
+            "bias" => self.bias = true,
+            "rest" => self.rest = true,
+            "mag_disturbed" => self.mag_disturbed = true,
+            "rejected" => self.rejected = true,
+            _ => return None,
+        }
+        Some(self)
+    }
+
+    /// Whether any flag is asked for (the library then writes each sample's outcome).
+    pub fn flags(self) -> bool {
+        self.rest || self.mag_disturbed || self.rejected
+    }
+}
+
 /// The outputs of a batch in the float type `F`: [`Engine::update_batch`] appends one row per
-/// sample. Vectors, not slices, so the Python call hands fresh memory to NumPy without zeroing
-/// it first (`Vec::with_capacity`, filled by `extend` from iterators of known length, then
+/// sample to each array [`BatchOut::selected`] names, and leaves the others empty. Vectors,
+/// not slices, so the Python call hands fresh memory to NumPy without zeroing it first
+/// (`Vec::with_capacity`, filled by `extend` from iterators of known length, then
 /// `Vec::into_flattened` and `PyArray::from_vec`, neither of which copies).
 #[derive(Debug)]
 pub struct BatchOut<F> {
+    /// The arrays written.
+    pub selected: Outputs,
     /// Quaternions, `N`.
     pub quaternion: Vec<[F; 4]>,
     /// Bias estimates, `N`.
@@ -733,8 +794,17 @@ pub struct BatchOut<F> {
 }
 
 impl<F> Default for BatchOut<F> {
+    /// Every array.
     fn default() -> Self {
+        BatchOut::new(Outputs::ALL)
+    }
+}
+
+impl<F> BatchOut<F> {
+    /// Empty outputs that will hold the arrays `selected` names.
+    pub fn new(selected: Outputs) -> Self {
         BatchOut {
+            selected,
             quaternion: Vec::new(),
             bias: Vec::new(),
             rest: Vec::new(),
@@ -742,16 +812,16 @@ impl<F> Default for BatchOut<F> {
             rejected: Vec::new(),
         }
     }
-}
 
-impl<F> BatchOut<F> {
-    /// Room for `n` more samples in every output.
+    /// Room for `n` more samples in every selected output.
     pub fn reserve(&mut self, n: usize) {
-        self.quaternion.reserve(n);
-        self.bias.reserve(n);
-        self.rest.reserve(n);
-        self.mag_disturbed.reserve(n);
-        self.rejected.reserve(n);
+        let s = self.selected;
+        let room = |selected: bool| if selected { n } else { 0 };
+        self.quaternion.reserve(room(s.quaternion));
+        self.bias.reserve(room(s.bias));
+        self.rest.reserve(room(s.rest));
+        self.mag_disturbed.reserve(room(s.mag_disturbed));
+        self.rejected.reserve(room(s.rejected));
     }
 
     /// Empties every output, keeping its memory.
@@ -968,13 +1038,14 @@ impl<T: Real> Chunk<T> {
         }
     }
 
-    /// The library's batch path over the first `len` samples, every output written. Returns
-    /// the number of rejected samples.
+    /// The library's batch path over the first `len` samples: the quaternions, and the biases
+    /// and the outcomes when `selected` asks for the bias or for a flag. Returns the number of
+    /// rejected samples.
     #[inline(always)]
-    fn run<E: Estimator<T>>(&mut self, e: &mut E, len: usize) -> usize {
-        let out = BatchOutput::new(&mut self.quaternions[..len])
-            .with_biases(&mut self.biases[..len])
-            .with_outcomes(&mut self.outcomes[..len]);
+    fn run<E: Estimator<T>>(&mut self, e: &mut E, len: usize, selected: Outputs) -> usize {
+        let mut out = BatchOutput::new(&mut self.quaternions[..len]);
+        out.biases = selected.bias.then(|| &mut self.biases[..len]);
+        out.outcomes = selected.flags().then(|| &mut self.outcomes[..len]);
         match e.update_batch_into(&self.samples[..len], out) {
             Ok(counts) => counts.rejected,
             Err(error) => {
@@ -1030,17 +1101,17 @@ impl<K: Kernel> Wrapped<K> {
             let part = inp.rows(start, len);
             let rows = part.widen(&mut widened);
             convert_rows(self.k.estimator(), &rows, &mut chunk.samples[..len]);
-            rejected += chunk.run(self.k.estimator_mut(), len);
+            rejected += chunk.run(self.k.estimator_mut(), len, out.selected);
             self.append(&mut chunk, len, &mut flags, out);
         }
         rejected
     }
 
-    /// The first `len` outputs of `chunk` appended to `out`: the quaternion (in the engine's
-    /// frame, computed in `f64`) and the bias, rounded to `F`; the flags `rest` and
-    /// `mag_disturbed` of the last accepted sample (`flags`: those before the chunk, updated)
-    /// and `rejected`. The quaternions and biases are extended from maps over the chunk's
-    /// slices, whose length is known, so they are written in place without a check per
+    /// The first `len` outputs of `chunk` appended to the arrays `out` selects: the quaternion
+    /// (in the engine's frame, computed in `f64`) and the bias, rounded to `F`; the flags
+    /// `rest` and `mag_disturbed` of the last accepted sample (`flags`: those before the chunk,
+    /// updated) and `rejected`. The quaternions and biases are extended from maps over the
+    /// chunk's slices, whose length is known, so they are written in place without a check per
     /// element; the flags are worked out in one pass into the chunk's rows, then copied.
     #[inline(always)]
     fn append<F: OutputFloat>(
@@ -1050,19 +1121,27 @@ impl<K: Kernel> Wrapped<K> {
         flags: &mut (bool, bool),
         out: &mut BatchOut<F>,
     ) {
-        let to_f64 = |q: &Quaternion<K::T>| q.to_array().map(|c| c.to_f64());
-        let quaternions = chunk.quaternions[..len].iter().map(to_f64);
-        match self.frame {
-            Frame::Ned => out
-                .quaternion
-                .extend(quaternions.map(|q| q.map(F::from_f64))),
-            Frame::Enu => out
-                .quaternion
-                .extend(quaternions.map(|q| enu(q).map(F::from_f64))),
+        let selected = out.selected;
+        if selected.quaternion {
+            let to_f64 = |q: &Quaternion<K::T>| q.to_array().map(|c| c.to_f64());
+            let quaternions = chunk.quaternions[..len].iter().map(to_f64);
+            match self.frame {
+                Frame::Ned => out
+                    .quaternion
+                    .extend(quaternions.map(|q| q.map(F::from_f64))),
+                Frame::Enu => out
+                    .quaternion
+                    .extend(quaternions.map(|q| enu(q).map(F::from_f64))),
+            }
         }
-        let biases = chunk.biases[..len].iter();
-        out.bias
-            .extend(biases.map(|b| b.map(|c| F::from_f64(c.to_f64()))));
+        if selected.bias {
+            let biases = chunk.biases[..len].iter();
+            out.bias
+                .extend(biases.map(|b| b.map(|c| F::from_f64(c.to_f64()))));
+        }
+        if !selected.flags() {
+            return;
+        }
         // the three flags in one pass over the outcomes, into the chunk's flag rows; the last
         // accepted sample's flags carried in a local (a register, not a store and reload per
         // sample through `flags`)
@@ -1076,10 +1155,16 @@ impl<K: Kernel> Wrapped<K> {
             (*rest, *disturbed, *rej) = (last.0, last.1, o.is_err());
         }
         *flags = last;
-        out.rest.extend_from_slice(&chunk.rest[..len]);
-        out.mag_disturbed
-            .extend_from_slice(&chunk.mag_disturbed[..len]);
-        out.rejected.extend_from_slice(&chunk.rejected[..len]);
+        if selected.rest {
+            out.rest.extend_from_slice(&chunk.rest[..len]);
+        }
+        if selected.mag_disturbed {
+            out.mag_disturbed
+                .extend_from_slice(&chunk.mag_disturbed[..len]);
+        }
+        if selected.rejected {
+            out.rejected.extend_from_slice(&chunk.rejected[..len]);
+        }
     }
 
     #[inline(always)]

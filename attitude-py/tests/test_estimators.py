@@ -168,6 +168,51 @@ def test_float32_and_non_contiguous_inputs(piece):
     assert np.array_equal(c1["quaternion"], c2["quaternion"])
 
 
+@pytest.mark.parametrize("cls", [attitude.Ahrs, attitude.ComplementaryFilter])
+@pytest.mark.parametrize("scalar", ["f32", "i8f24"])
+def test_outputs_selects_the_arrays(piece, cls, scalar):
+    gyr, acc, mag, dt = piece
+    full = cls(scalar=scalar).update_batch(gyr, acc, mag, dt=dt)
+    assert list(full) == ["quaternion", "bias", "rest", "mag_disturbed", "rejected"]
+    for outputs in (
+        "quaternion",
+        ["bias"],
+        ("rest", "quaternion"),
+        ("mag_disturbed",),
+        ["rejected", "rejected"],
+        ("bias", "rest", "mag_disturbed", "rejected", "quaternion"),
+        {"rest": 1, "bias": 2},
+    ):
+        names = [outputs] if isinstance(outputs, str) else list(outputs)
+        f = cls(scalar=scalar)
+        out = f.update_batch(gyr, acc, mag, dt=dt, outputs=outputs)
+        assert set(out) == set(names)
+        for k in out:
+            assert out[k].dtype == full[k].dtype and np.array_equal(out[k], full[k])
+        # the state is the same whatever is returned
+        assert np.array_equal(f.quaternion, full["quaternion"][-1])
+    # nothing returned: the state still advances, to the same final estimate
+    f = cls(scalar=scalar)
+    assert f.update_batch(gyr, acc, mag, dt=dt, outputs=()) == {}
+    assert np.array_equal(f.quaternion, full["quaternion"][-1])
+    assert np.array_equal(f.bias, full["bias"][-1])
+    # a split batch gives the same flags: the last accepted sample's flags carry over
+    f = cls(scalar=scalar)
+    half = N // 2
+    a = f.update_batch(gyr[:half], acc[:half], mag[:half], dt=dt[:half], outputs="quaternion")
+    b = f.update_batch(gyr[half:], acc[half:], mag[half:], dt=dt[half:], outputs=["rest"])
+    assert np.array_equal(a["quaternion"], full["quaternion"][:half])
+    assert np.array_equal(b["rest"], full["rest"][half:])
+    for bad, message in (
+        ("euler", "unknown array 'euler'"),
+        (["quaternion", "q"], "unknown array 'q'"),
+        ([1], "expected names of arrays"),
+        (3, "expected None, a name or a sequence of names"),
+    ):
+        with pytest.raises(ValueError, match=f"^outputs: {message}"):
+            cls(scalar=scalar).update_batch(gyr, acc, mag, dt=dt, outputs=bad)
+
+
 GOOD = np.zeros((10, 3))
 
 

@@ -14,6 +14,7 @@ __version__: str
 
 Scalar = Literal["f32", "f64", "i8f24", "i16f48"]
 Frame = Literal["ned", "enu"]
+Output = Literal["quaternion", "bias", "rest", "mag_disturbed", "rejected"]
 ArrayLike = Union[npt.NDArray[np.float64], npt.NDArray[np.float32], Sequence[Any]]
 DType = Union[None, str, type, np.dtype[Any]]
 Vec3 = Union[npt.NDArray[np.float64], npt.NDArray[np.float32], Sequence[float]]
@@ -35,9 +36,11 @@ class _Estimator:
         mag: Optional[ArrayLike] = None,
         *,
         dt: Union[float, ArrayLike],
+        outputs: Union[None, Output, Sequence[Output]] = None,
     ) -> Dict[str, npt.NDArray[Any]]:
         """(N, 3) arrays in; dict of "quaternion" (N, 4), "bias" (N, 3) (in ``dtype``), "rest",
-        "mag_disturbed", "rejected" (N,) out. Never raises for a rejected sample."""
+        "mag_disturbed", "rejected" (N,) out, or only the arrays ``outputs`` names (the others
+        are not computed). Never raises for a rejected sample."""
     @property
     def quaternion(self) -> npt.NDArray[np.floating[Any]]:
         """[w, x, y, z], w >= 0, sensor -> NED (or ENU), in ``dtype``."""
