@@ -442,57 +442,18 @@ impl<T: Real> MagCalibration<T> {
         duration: T,
         rest: bool,
     ) -> (BlockOutcome, ReferenceReset<T>) {
-        let zero = T::zero();
         if !T::all_valid(mean_6d) || !T::all_valid(q_mid) || !duration.is_valid() {
             return (BlockOutcome::Invalid, None);
         }
         if !self.started {
-            let n = if self.restored {
-                self.scale
-            } else {
-                T::hypot3(mean_6d[0], mean_6d[1], mean_6d[2])
-            };
-            if !(n > zero) || !n.is_valid() {
-                return (BlockOutcome::Invalid, None);
-            }
-            let inv = T::one() / n;
-            if !inv.is_valid() {
-                return (BlockOutcome::Invalid, None);
-            }
-            let m6 = [mean_6d[0] * inv, mean_6d[1] * inv, mean_6d[2] * inv];
-            if !T::all_valid(&m6) {
-                return (BlockOutcome::Invalid, None);
-            }
-            self.start(n, &m6, q_mid);
-            let reset = if self.started {
-                self.refresh_applied()
-            } else {
-                None
-            };
-            return (BlockOutcome::Updated, reset);
+            return self.first_block(mean_6d, q_mid);
         }
         let inv = T::one() / self.scale;
         let m6 = [mean_6d[0] * inv, mean_6d[1] * inv, mean_6d[2] * inv];
         if !T::all_valid(&m6) {
             return (BlockOutcome::Invalid, None);
         }
-        // the field drifts in the 6D frame with time
-        // the noises in the regression's units (each constant converted once it is scaled, so
-        // that fixed point does not round a small constant before scaling it)
-        let scaled = self.unit != T::one();
-        let in_units = |v: f64| T::from_f64(if scaled { v * UNIT_GAIN * UNIT_GAIN } else { v });
-        // the model's errors scale with the Earth's field (an orientation error δθ moves the
-        // reading by δθ × B₆) as well as with the raw reading (N₀, hard iron included): the
-        // noises relative to the larger ([`MagCalibration::field_ratio`])
-        self.noise_scale = self.noise_scale.max(self.field_ratio());
-        let field = self.noise_scale;
-        let q = in_units(FIELD_DRIFT * FIELD_DRIFT) * field * duration;
-        let mut noise = [zero; PARAMETERS];
-        noise[0] = q;
-        noise[1] = q;
-        noise[2] = q;
-        self.filter.add_process_noise(&noise);
-
+        self.add_field_drift(duration);
         // gates 1–2: rest, excitation (orientation change since the last accepted block)
         let d = qmul(&conj(&self.last), q_mid);
         let turn2 = d[1] * d[1] + d[2] * d[2] + d[3] * d[3];
@@ -500,12 +461,68 @@ impl<T: Real> MagCalibration<T> {
         if rest || !(turn2 >= half * half) {
             return (BlockOutcome::NotExcited, None);
         }
+        self.update_excited(&m6, q_mid)
+    }
+
+    /// The first block ([`MagCalibration::start`]), normalised by its own norm `N₀` (or by
+    /// the restored state's).
+    fn first_block(&mut self, mean_6d: &V<T>, q_mid: &Q<T>) -> (BlockOutcome, ReferenceReset<T>) {
+        let n = if self.restored {
+            self.scale
+        } else {
+            T::hypot3(mean_6d[0], mean_6d[1], mean_6d[2])
+        };
+        if !(n > T::zero()) || !n.is_valid() {
+            return (BlockOutcome::Invalid, None);
+        }
+        let inv = T::one() / n;
+        if !inv.is_valid() {
+            return (BlockOutcome::Invalid, None);
+        }
+        let m6 = [mean_6d[0] * inv, mean_6d[1] * inv, mean_6d[2] * inv];
+        if !T::all_valid(&m6) {
+            return (BlockOutcome::Invalid, None);
+        }
+        self.start(n, &m6, q_mid);
+        let reset = if self.started {
+            self.refresh_applied()
+        } else {
+            None
+        };
+        (BlockOutcome::Updated, reset)
+    }
+
+    /// A constant in the regression's units (each constant converted once it is scaled, so
+    /// that fixed point does not round a small constant before scaling it).
+    fn in_units(&self, v: f64) -> T {
+        let scaled = self.unit != T::one();
+        T::from_f64(if scaled { v * UNIT_GAIN * UNIT_GAIN } else { v })
+    }
+
+    /// The field's drift in the 6D frame over a block of `duration`: process noise on `B₆`.
+    /// The model's errors scale with the Earth's field (an orientation error δθ moves the
+    /// reading by δθ × B₆) as well as with the raw reading (`N₀`, hard iron included): the
+    /// noises are relative to the larger ([`MagCalibration::field_ratio`]).
+    fn add_field_drift(&mut self, duration: T) {
+        self.noise_scale = self.noise_scale.max(self.field_ratio());
+        let q = self.in_units(FIELD_DRIFT * FIELD_DRIFT) * self.noise_scale * duration;
+        let mut noise = [T::zero(); PARAMETERS];
+        noise[0] = q;
+        noise[1] = q;
+        noise[2] = q;
+        self.filter.add_process_noise(&noise);
+    }
+
+    /// An excited block's gates 3–4 and update, `m6` its mean reading over `N₀` at the mid
+    /// orientation `q_mid`: `m = Rᵀ B₆ + c − J(m) e` in the sensor frame.
+    fn update_excited(&mut self, m6: &V<T>, q_mid: &Q<T>) -> (BlockOutcome, ReferenceReset<T>) {
+        let zero = T::zero();
         let r = matrix(q_mid);
-        let m = mat_t_vec(&r, &m6);
+        let m = mat_t_vec(&r, m6);
         let x = self.parameters();
         let preliminary = self.preliminary();
         // the calibrated and the raw readings' residuals (which model explains the data?)
-        let (res_cal, res_raw) = {
+        let res_cal = {
             let a = soft_iron_matrix(&x[6..]);
             let cal = mat_vec(&a, &m);
             let pred = mat_t_vec(&r, &[x[0], x[1], x[2]]);
@@ -514,29 +531,21 @@ impl<T: Real> MagCalibration<T> {
                 cal[1] - x[4] - pred[1],
                 cal[2] - x[5] - pred[2],
             ];
-            let raw = sub(&m6, &self.raw_field);
-            (
-                d[0] * d[0] + d[1] * d[1] + d[2] * d[2],
-                raw[0] * raw[0] + raw[1] * raw[1] + raw[2] * raw[2],
-            )
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+        };
+        let res_raw = {
+            let raw = sub(m6, &self.raw_field);
+            raw[0] * raw[0] + raw[1] * raw[1] + raw[2] * raw[2]
         };
         // gate 3: the calibrated reading against the predicted field
         if preliminary {
-            let a = soft_iron_matrix(&x[6..]);
-            let cal = mat_vec(&a, &m);
-            let pred = mat_t_vec(&r, &[x[0], x[1], x[2]]);
-            let res = [
-                cal[0] - x[3] - pred[0],
-                cal[1] - x[4] - pred[1],
-                cal[2] - x[5] - pred[2],
-            ];
             let f2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
             let th = T::from_f64(DISTURBANCE * DISTURBANCE);
-            if !(res[0] * res[0] + res[1] * res[1] + res[2] * res[2] <= th * f2) {
+            if !(res_cal <= th * f2) {
                 return self.reject();
             }
         }
-        // gate 4 and the update: m = Rᵀ B₆ + c − J(m) e
+        // gate 4 and the update
         let j = soft_iron_rows(&m);
         let mut rows = [[zero; PARAMETERS]; 3];
         for (i, row) in rows.iter_mut().enumerate() {
@@ -552,7 +561,7 @@ impl<T: Real> MagCalibration<T> {
                 }
             }
         }
-        let noise = in_units(MEASUREMENT_SIGMA * MEASUREMENT_SIGMA) * field;
+        let noise = self.in_units(MEASUREMENT_SIGMA * MEASUREMENT_SIGMA) * self.noise_scale;
         let y = m.map(|v| v * self.unit);
         match self
             .filter
@@ -562,11 +571,22 @@ impl<T: Real> MagCalibration<T> {
             Err(Rejection::Outlier(_)) => return self.reject(),
             Err(Rejection::Invalid) => return (BlockOutcome::Invalid, None),
         }
-        let f = in_units(FLOOR_SIGMA * FLOOR_SIGMA);
+        self.accept(m6, q_mid, res_cal, res_raw);
+        if !self.heading_determined && self.accepted >= MIN_BLOCKS {
+            self.heading_determined = self.heading_sigma_below(&r, &m);
+        }
+        (BlockOutcome::Updated, self.refresh_applied())
+    }
+
+    /// After an accepted update: the variance floor, the finer units once they fit, the
+    /// gate-failure average decays, and the raw field and the two residuals' running means
+    /// (over [`RESIDUAL_BLOCKS`]) take the block's values.
+    fn accept(&mut self, m6: &V<T>, q_mid: &Q<T>, res_cal: T, res_raw: T) {
+        let f = self.in_units(FLOOR_SIGMA * FLOOR_SIGMA);
         let mut floor = [f; PARAMETERS];
-        floor[0] = zero;
-        floor[1] = zero;
-        floor[2] = zero;
+        floor[0] = T::zero();
+        floor[1] = T::zero();
+        floor[2] = T::zero();
         self.filter.floor_variances(&floor);
         if self.unit == T::one() {
             // the finer units, once the covariance and the parameters fit them
@@ -584,10 +604,6 @@ impl<T: Real> MagCalibration<T> {
         }
         self.residual_cal += k * (res_cal - self.residual_cal);
         self.residual_raw += k * (res_raw - self.residual_raw);
-        if !self.heading_determined && self.accepted >= MIN_BLOCKS {
-            self.heading_determined = self.heading_sigma_below(&r, &m);
-        }
-        (BlockOutcome::Updated, self.refresh_applied())
     }
 
     fn reject(&mut self) -> (BlockOutcome, ReferenceReset<T>) {

@@ -358,31 +358,11 @@ impl<T: Real> Ahrs<T> {
         let head = head_cos_sin(&self.s.head);
         let raw_field = self.s.block_mean_field(x, inv, w, head)?;
         let backup = self.s;
+        let (gyr, a_s, a_i) = self.s.take_block_means(&self.c, x, inv, w, head);
+        let (theta, q6) = self.gyro_corrected(&gyr, &q6, dt);
+        let field = self.calibrated_block_field(raw_field, &q6, &gyr, dt);
         let c = &self.c;
         let s = &mut self.s;
-        let (gyr, a_s, a_i) = s.take_block_means(c, x, inv, w, head);
-        // the block's rotation, and the learnt gyroscope correction of it (skipped, with its
-        // rotation, while nothing is applied and nothing is learnt)
-        let gyro_on = c.gyr_online || self.gyro.is_applied();
-        let theta = if gyro_on {
-            scale3(&sub3(&gyr, &s.bias), dt)
-        } else {
-            [T::zero(); 3]
-        };
-        let q6 = if gyro_on {
-            self.gyro.correct_orientation(&q6, &theta)
-        } else {
-            q6
-        };
-        // the online calibration, once applied, corrects the block's mean field (at the
-        // block's mid orientation in the 6D frame)
-        let field = match raw_field {
-            Some(f) if self.cal.is_applied() => {
-                let q_mid = MagCalibration::mid_orientation(&q6, &sub3(&gyr, &s.bias), dt);
-                calibrated_field(&self.cal, &f, &q_mid)
-            }
-            f => f,
-        };
         let rest = s.detect_rest(c, &gyr, &a_s, x.still, dt);
         let q6_before = q6;
         let qc = s.correct_inclination(c, &a_i, &q6, rest, dt);
@@ -412,38 +392,95 @@ impl<T: Real> Ahrs<T> {
             self.s = backup;
             return Err(Error::Saturated);
         }
-        // the gyroscope calibration learns from the specific force in the quasi-inertial frame,
-        // once the inclination's start-up running mean is over (its own gates then decide)
-        if c.gyr_online && s.t_acc_init >= c.tau_acc {
-            let usable = has_force(&a_i);
-            self.gyro.learn(
-                &theta,
-                &q6_before,
-                &backup.q_acc,
-                &s.q_acc,
-                &a_i,
-                dt,
-                usable,
-            );
+        if self.s.t_acc_init >= self.c.tau_acc {
+            self.learn_gyro_calibration(&theta, &q6_before, &backup.q_acc, &a_i, dt);
+            let rate = sub3(&gyr, &backup.bias);
+            self.learn_mag_calibration(raw_field, qc, &q6, &rate, dt, x.still);
         }
-        // the online calibration learns from the raw mean in the corrected 6D frame, once the
-        // inclination's start-up running mean is over; a calibration that changed a lot resets
-        // the heading's information and the magnetic reference
-        if c.mag_online && s.t_acc_init >= c.tau_acc {
-            if let Some((u, n)) = raw_field {
-                let m = scale3(&u, n);
-                let m = qc.map_or(m, |qc| qrot(&qc, &m));
-                let q_mid = MagCalibration::mid_orientation(&q6, &sub3(&gyr, &backup.bias), dt);
-                if let (_, Some(r)) = self.cal.learn(&m, &q_mid, dt, x.still) {
-                    s.head_t = T::zero();
-                    s.mag_ref = r;
-                    s.mag_ref_valid = true;
-                    s.undist_t = c.mag_min_undist_t;
-                    s.reject_t = T::zero();
-                }
+        Ok(self.s.status)
+    }
+
+    /// The block's rotation `θ = (ω̄ − b) T` and the 6D orientation `q6` with the learnt
+    /// gyroscope correction of that rotation; both skipped (`θ = 0`, `q6` as it is) while the
+    /// gyroscope calibration is neither applied nor learning.
+    #[inline(always)]
+    fn gyro_corrected(&self, gyr: &V<T>, q6: &Q<T>, dt: T) -> (V<T>, Q<T>) {
+        if self.c.gyr_online || self.gyro.is_applied() {
+            let theta = scale3(&sub3(gyr, &self.s.bias), dt);
+            (theta, self.gyro.correct_orientation(q6, &theta))
+        } else {
+            ([T::zero(); 3], *q6)
+        }
+    }
+
+    /// The block's mean field `(unit vector, norm)` in the 6D frame, corrected by the online
+    /// calibration once it is applied (at the block's mid orientation), as it is before.
+    #[inline(always)]
+    fn calibrated_block_field(
+        &self,
+        raw: Option<(V<T>, T)>,
+        q6: &Q<T>,
+        gyr: &V<T>,
+        dt: T,
+    ) -> Option<(V<T>, T)> {
+        match raw {
+            Some(f) if self.cal.is_applied() => {
+                let q_mid = MagCalibration::mid_orientation(q6, &sub3(gyr, &self.s.bias), dt);
+                calibrated_field(&self.cal, &f, &q_mid)
             }
+            f => f,
         }
-        Ok(s.status)
+    }
+
+    /// The online gyroscope calibration learns from the block (its own gates decide): the
+    /// rotation `θ`, the 6D orientation before the inclination step and the quasi-inertial
+    /// frame before (`q_acc_before`) and after it, and the block's specific force `a_i` in
+    /// that frame.
+    #[inline(always)]
+    fn learn_gyro_calibration(
+        &mut self,
+        theta: &V<T>,
+        q6_before: &Q<T>,
+        q_acc_before: &Q<T>,
+        a_i: &V<T>,
+        dt: T,
+    ) {
+        if self.c.gyr_online {
+            let usable = has_force(a_i);
+            let q_acc = self.s.q_acc;
+            self.gyro
+                .learn(theta, q6_before, q_acc_before, &q_acc, a_i, dt, usable);
+        }
+    }
+
+    /// The online magnetometer calibration learns from the block's raw mean field, brought
+    /// into the corrected 6D frame (the inclination step `qc`), at the block's mid orientation
+    /// (from the new 6D orientation `q6` and the block's bias-corrected `rate`). A calibration
+    /// that changed a lot resets the heading's information and the magnetic reference.
+    #[inline(always)]
+    fn learn_mag_calibration(
+        &mut self,
+        raw_field: Option<(V<T>, T)>,
+        qc: Option<Q<T>>,
+        q6: &Q<T>,
+        rate: &V<T>,
+        dt: T,
+        still: bool,
+    ) {
+        let (true, Some((u, n))) = (self.c.mag_online, raw_field) else {
+            return;
+        };
+        let m = scale3(&u, n);
+        let m = qc.map_or(m, |qc| qrot(&qc, &m));
+        let q_mid = MagCalibration::mid_orientation(q6, rate, dt);
+        if let (_, Some(r)) = self.cal.learn(&m, &q_mid, dt, still) {
+            let s = &mut self.s;
+            s.head_t = T::zero();
+            s.mag_ref = r;
+            s.mag_ref_valid = true;
+            s.undist_t = self.c.mag_min_undist_t;
+            s.reject_t = T::zero();
+        }
     }
 
     /// Orientation: rotates sensor-frame vectors into NED, `v_n = q v_s q*`, with `w ≥ 0`.
