@@ -399,19 +399,6 @@ impl<T: Real> MagCalibration<T> {
         self.filter.estimate().map(|v| v * k)
     }
 
-    /// The regression's estimate and covariance in units `gain` times smaller (`x ← gain x`,
-    /// `P ← gain² P`); unchanged if a value would not be valid.
-    fn rescale(&mut self, gain: T) {
-        let x = self.filter.estimate().map(|v| v * gain);
-        let g2 = gain * gain;
-        let p = self.filter.covariance().map(|row| row.map(|v| v * g2));
-        let filter = RecursiveRegression::with_covariance(x, p);
-        if filter.is_valid() {
-            self.filter = filter;
-            self.unit *= gain;
-        }
-    }
-
     /// The orientation (S → 6D) at the middle of a block that ends at `q_end` after turning at
     /// the (bias-corrected) rate `rate` for `duration`: `q_end ⊗ exp(−rate duration / 4)`
     /// (the quaternion of a rotation by `−rate duration / 2`).
@@ -589,10 +576,10 @@ impl<T: Real> MagCalibration<T> {
         floor[2] = T::zero();
         self.filter.floor_variances(&floor);
         if self.unit == T::one() {
-            // the finer units, once the covariance and the parameters fit them
             let gain = T::from_f64(UNIT_GAIN);
-            if fits_finer_units(&self.filter, gain) {
-                self.rescale(gain);
+            if let Some(finer) = finer_units(&self.filter, gain) {
+                self.filter = finer;
+                self.unit = gain;
             }
         }
         self.rejected -= self.rejected * T::from_f64(1.0 / REOPEN_BLOCKS as f64);
@@ -924,17 +911,22 @@ impl<T: Real> MagCalibration<T> {
     }
 }
 
-/// Do the estimate and the covariance of `filter` fit units `gain` times finer: every variance
-/// at most 1 and every parameter at most 32 in magnitude after the change?
-pub(super) fn fits_finer_units<T: Real, const N: usize>(
+/// `filter` in units `gain` times finer ([`RecursiveRegression::in_finer_units`]) once its
+/// estimate and covariance fit them: every variance at most 1 and every parameter at most 32
+/// in magnitude after the change; `None` before, or if a value would not be valid.
+pub(super) fn finer_units<T: Real, const N: usize>(
     filter: &RecursiveRegression<T, N>,
     gain: T,
-) -> bool {
+) -> Option<RecursiveRegression<T, N>> {
     let p = filter.covariance();
     let small = (0..N).all(|i| p[i][i] * gain * gain <= T::one());
     let fits = filter
         .estimate()
         .iter()
         .all(|v| v.abs() * gain <= T::from_f64(32.0));
-    small && fits
+    if small && fits {
+        filter.in_finer_units(gain)
+    } else {
+        None
+    }
 }

@@ -209,6 +209,19 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
         Ok(d2)
     }
 
+    /// The same regression in units `gain` times finer (`x ← gain x`, `P ← gain² P`); `None`
+    /// if a value would not be valid.
+    pub fn in_finer_units(&self, gain: T) -> Option<Self> {
+        let estimate = self.estimate.map(|v| v * gain);
+        let g2 = gain * gain;
+        let covariance = self.covariance.map(|row| row.map(|v| v * g2));
+        let finer = RecursiveRegression {
+            estimate,
+            covariance,
+        };
+        finer.is_valid().then_some(finer)
+    }
+
     /// Are the estimate and the covariance valid numbers, with non-negative variances?
     pub fn is_valid(&self) -> bool {
         let mut ok = T::all_valid(&self.estimate);

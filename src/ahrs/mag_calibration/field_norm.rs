@@ -561,29 +561,9 @@ impl<T: Real> FieldNormCalibration<T> {
                 _ => return self.reject(),
             }
         }
-        // the coordinates: rescale for a reading far out (restart if very far, before the
-        // centre is known), move to the estimated centre and radius once it is known
         let backup = *self;
-        let dn = T::hypot3(d[0], d[1], d[2]);
-        if dn > T::from_f64(RESCALE_LIMIT) {
-            if !preliminary && dn > T::from_f64(RESTART_LIMIT) {
-                return self.restart(reading, n);
-            }
-            if !self.change_coordinates(&[zero; 3], dn) {
-                return BlockOutcome::Invalid;
-            }
-        } else if let Some(g) = &geo {
-            let far = T::hypot3(g.centre[0], g.centre[1], g.centre[2]);
-            let tol = T::from_f64(RECENTRE_TOLERANCE);
-            let target = T::from_f64(RECENTRE_RADIUS);
-            if (far > tol || (g.radius - target).abs() > tol)
-                && self.accepted as usize >= 2 * NORM_PARAMETERS
-                && far < T::TWO
-                && self.centre_sigma_below(g, RECENTRE_SIGMA)
-            {
-                // (a failed move keeps the old coordinates, which remain exact)
-                self.change_coordinates(&g.centre, g.radius / target);
-            }
+        if let Err(outcome) = self.fit_coordinates(reading, n, &d, geo.as_ref(), preliminary) {
+            return outcome;
         }
         let d = self.working(reading);
         if !T::all_valid(&d) {
@@ -621,6 +601,51 @@ impl<T: Real> FieldNormCalibration<T> {
                 return BlockOutcome::Invalid;
             }
         }
+        self.accept(reading, n, relative);
+        BlockOutcome::Updated
+    }
+
+    /// The working coordinates for `reading` (norm `n`, `d` in the current coordinates):
+    /// rescaled for a reading far out (a restart if very far before the centre is known,
+    /// which is the `Err` outcome), moved to the estimated centre and radius once they are
+    /// known. `Err(Invalid)` when the rescale fails; a failed move keeps the old coordinates,
+    /// which remain exact.
+    fn fit_coordinates(
+        &mut self,
+        reading: &V<T>,
+        n: T,
+        d: &V<T>,
+        geo: Option<&Geometry<T>>,
+        preliminary: bool,
+    ) -> Result<(), BlockOutcome> {
+        let dn = T::hypot3(d[0], d[1], d[2]);
+        if dn > T::from_f64(RESCALE_LIMIT) {
+            if !preliminary && dn > T::from_f64(RESTART_LIMIT) {
+                return Err(self.restart(reading, n));
+            }
+            if !self.change_coordinates(&[T::zero(); 3], dn) {
+                return Err(BlockOutcome::Invalid);
+            }
+        } else if let Some(g) = geo {
+            let far = T::hypot3(g.centre[0], g.centre[1], g.centre[2]);
+            let tol = T::from_f64(RECENTRE_TOLERANCE);
+            let target = T::from_f64(RECENTRE_RADIUS);
+            if (far > tol || (g.radius - target).abs() > tol)
+                && self.accepted as usize >= 2 * NORM_PARAMETERS
+                && far < T::TWO
+                && self.centre_sigma_below(g, RECENTRE_SIGMA)
+            {
+                self.change_coordinates(&g.centre, g.radius / target);
+            }
+        }
+        Ok(())
+    }
+
+    /// After an accepted update: the variance floor, the finer units (as in the gyro-aided
+    /// model) once they fit, the gate-failure average decays, and the residual statistics
+    /// (relative, with the estimate before this reading: `relative` its calibrated norm's
+    /// error) take the reading.
+    fn accept(&mut self, reading: &V<T>, n: T, relative: Option<T>) {
         let f = if self.unit == T::one() {
             T::from_f64(FLOOR_SIGMA * FLOOR_SIGMA)
         } else {
@@ -628,24 +653,15 @@ impl<T: Real> FieldNormCalibration<T> {
         };
         self.filter.floor_variances(&[f; NORM_PARAMETERS]);
         if self.unit == T::one() {
-            // the finer units (as in the gyro-aided model), once the covariance and the
-            // parameters fit them
             let gain = T::from_f64(UNIT_GAIN);
-            if super::fits_finer_units(&self.filter, gain) {
-                let x = self.filter.estimate().map(|v| v * gain);
-                let g2 = gain * gain;
-                let p = self.filter.covariance().map(|row| row.map(|v| v * g2));
-                let filter = RecursiveRegression::with_covariance(x, p);
-                if filter.is_valid() {
-                    self.filter = filter;
-                    self.unit = gain;
-                }
+            if let Some(finer) = super::finer_units(&self.filter, gain) {
+                self.filter = finer;
+                self.unit = gain;
             }
         }
         self.rejected -= self.rejected * T::from_f64(1.0 / REOPEN_BLOCKS as f64);
         self.accepted = self.accepted.saturating_add(1);
         self.last = *reading;
-        // residual statistics (relative, with the estimate before this reading)
         let k = T::from_f64(1.0 / RESIDUAL_BLOCKS);
         let raw = n / self.raw_norm - T::one();
         if raw.is_valid() {
@@ -656,7 +672,6 @@ impl<T: Real> FieldNormCalibration<T> {
             self.residual_cal += k * (r * r - self.residual_cal);
         }
         self.refresh_applied();
-        BlockOutcome::Updated
     }
 
     fn reject(&mut self) -> BlockOutcome {
