@@ -315,6 +315,40 @@ impl<T: Real> Segment<T> {
         }
     }
 
+    /// One block's regressors on the segment's two axes: its rotation `theta` turned into
+    /// the rotation `Φ` (and the bias error's drift `Φ_b`, the linearisation point's
+    /// predicted rotation `c`) along each axis, the axis in the sensor frame taken as the
+    /// trapezoid of its value at the block's start and at its end (`axes_end`; exact to
+    /// Δθ²/12 of the block's rotation), and their time integrals by the trapezoid rule over
+    /// the block, scaled into fixed point's range ([`INTEGRAL_SCALE`]).
+    fn integrate(&mut self, theta: &V<T>, predicted_body: &V<T>, axes_end: &[V<T>; 2], dt: T) {
+        let h = T::HALF;
+        let hi = dt * h * T::from_f64(INTEGRAL_SCALE);
+        for r in 0..2 {
+            let mut axis = [T::zero(); 3];
+            for i in 0..3 {
+                axis[i] = (self.axes_sensor[r][i] + axes_end[r][i]) * h;
+            }
+            for i in 0..3 {
+                for j in 0..3 {
+                    let k = 9 * r + 3 * i + j;
+                    let before = self.phi[k];
+                    self.phi[k] += axis[i] * theta[j];
+                    self.phi_integral[k] += (before + self.phi[k]) * hi;
+                }
+                let k = 3 * r + i;
+                let before = self.bias[k];
+                self.bias[k] += axis[i] * dt;
+                self.bias_integral[k] += (before + self.bias[k]) * hi;
+            }
+            let before = self.predicted[r];
+            self.predicted[r] += axis[0] * predicted_body[0]
+                + axis[1] * predicted_body[1]
+                + axis[2] * predicted_body[2];
+            self.predicted_integral[r] += (before + self.predicted[r]) * hi;
+        }
+    }
+
     fn is_valid(&self) -> bool {
         T::all_valid(&self.phi)
             && T::all_valid(&self.phi_integral)
@@ -408,57 +442,12 @@ impl<T: Real> GyroCalibration<T> {
             self.window.usable = false;
             return None;
         }
-        let h = T::HALF;
-        // the learning frame: its rotation against the quasi-inertial frame grows by the
-        // difference of the two corrections, δ = (E_applied − Ê) θ, at the block's mid-point
-        let estimate = self.linearisation_point();
-        let mut delta = flat_mat_vec(&self.applied, theta);
-        let predicted_body = flat_mat_vec(&estimate, theta);
-        for i in 0..3 {
-            delta[i] -= predicted_body[i];
-        }
-        let c = cross(theta, &delta);
-        let delta_end = [
-            delta[0] - h * c[0],
-            delta[1] - h * c[1],
-            delta[2] - h * c[2],
-        ];
-        let q_gyr = qmul(&conj(q_acc), q6);
-        let w = qrot(&q_gyr, &delta_end);
-        let mut learning = qmul(&self.learning, &[T::one(), w[0] * h, w[1] * h, w[2] * h]);
-        renorm_newton(&mut learning);
-        let q_learning = qmul(&learning, &q_gyr);
+        let (learning, q_learning, predicted_body) = self.advance_learning_frame(theta, q6, q_acc);
         let f = qrot(&learning, force);
         let (mut wn, mut g) = (self.window, self.segment);
         let back = conj(&q_learning);
         let axes_end = [qrot(&back, &g.axes[0]), qrot(&back, &g.axes[1])];
-        // integrals by the trapezoid rule over the block, scaled into fixed point's range
-        let hi = dt * h * T::from_f64(INTEGRAL_SCALE);
-        for r in 0..2 {
-            // the block's axis in the sensor frame: the trapezoid of its start and end (exact
-            // to Δθ²/12 of the block's rotation)
-            let mut axis = [T::zero(); 3];
-            for i in 0..3 {
-                axis[i] = (g.axes_sensor[r][i] + axes_end[r][i]) * h;
-            }
-            for i in 0..3 {
-                for j in 0..3 {
-                    let k = 9 * r + 3 * i + j;
-                    let before = g.phi[k];
-                    g.phi[k] += axis[i] * theta[j];
-                    g.phi_integral[k] += (before + g.phi[k]) * hi;
-                }
-                let k = 3 * r + i;
-                let before = g.bias[k];
-                g.bias[k] += axis[i] * dt;
-                g.bias_integral[k] += (before + g.bias[k]) * hi;
-            }
-            let before = g.predicted[r];
-            g.predicted[r] += axis[0] * predicted_body[0]
-                + axis[1] * predicted_body[1]
-                + axis[2] * predicted_body[2];
-            g.predicted_integral[r] += (before + g.predicted[r]) * hi;
-        }
+        g.integrate(theta, &predicted_body, &axes_end, dt);
         g.axes_sensor = axes_end;
         // the block's mean rate, for the lever arm's velocity ω × r at the block's end
         let inv_dt = T::one() / dt;
@@ -492,6 +481,34 @@ impl<T: Real> GyroCalibration<T> {
         } else {
             None
         }
+    }
+
+    /// The learning frame after a block of rotation `theta` ending at the 6D orientation `q6`
+    /// (`q_acc` the inclination rotation the block ran with): its rotation against the
+    /// quasi-inertial frame grows by the difference of the two corrections,
+    /// `δ = (E_applied − Ê) θ`, taken at the block's mid-point. Returns the new learning
+    /// frame (against the quasi-inertial one), the orientation in it (`learning ⊗ q_gyr`)
+    /// and the rotation the linearisation point predicts, `Ê θ`.
+    fn advance_learning_frame(&self, theta: &V<T>, q6: &Q<T>, q_acc: &Q<T>) -> (Q<T>, Q<T>, V<T>) {
+        let h = T::HALF;
+        let estimate = self.linearisation_point();
+        let mut delta = flat_mat_vec(&self.applied, theta);
+        let predicted_body = flat_mat_vec(&estimate, theta);
+        for i in 0..3 {
+            delta[i] -= predicted_body[i];
+        }
+        let c = cross(theta, &delta);
+        let delta_end = [
+            delta[0] - h * c[0],
+            delta[1] - h * c[1],
+            delta[2] - h * c[2],
+        ];
+        let q_gyr = qmul(&conj(q_acc), q6);
+        let w = qrot(&q_gyr, &delta_end);
+        let mut learning = qmul(&self.learning, &[T::one(), w[0] * h, w[1] * h, w[2] * h]);
+        renorm_newton(&mut learning);
+        let q_learning = qmul(&learning, &q_gyr);
+        (learning, q_learning, predicted_body)
     }
 
     /// The whole estimate `Ê` (fraction, row-major): the learning frame's correction.

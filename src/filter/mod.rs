@@ -236,27 +236,7 @@ impl<T: Real, I: Integrator> ComplementaryFilter<T, I> {
         mag: Option<Vector3<T>>,
         dt: T,
     ) -> Result<Feedback<T>, Error> {
-        check_dt(dt)?;
-        if dt > self.config.max_dt {
-            return Err(Error::InvalidTimeStep);
-        }
-        if !is_valid_vector(&gyro) {
-            return Err(Error::NonFinite);
-        }
-        let a = normalize(&acc)?;
-        let m = match mag {
-            None => None,
-            Some(raw) => {
-                if !is_valid_vector(&raw) {
-                    return Err(Error::NonFinite);
-                }
-                let aligned = match &self.mis_t {
-                    None => raw,
-                    Some(mt) => valid(mt * raw)?,
-                };
-                Some(normalize(&aligned)?)
-            }
-        };
+        let (a, m) = self.checked_directions(&gyro, &acc, mag, dt)?;
         let g = self.acc_ref;
         // the dip, from the first magnetometer sample
         let h = match m {
@@ -318,6 +298,36 @@ impl<T: Real, I: Integrator> ComplementaryFilter<T, I> {
             rate,
             initialised: init,
         })
+    }
+
+    /// A sample's checks (the step, the gap rule, a valid gyroscope) and its measured
+    /// directions: the accelerometer's, and the magnetometer's after the misalignment `R_misᵀ`.
+    fn checked_directions(
+        &self,
+        gyro: &Vector3<T>,
+        acc: &Vector3<T>,
+        mag: Option<Vector3<T>>,
+        dt: T,
+    ) -> Result<(Vector3<T>, Option<Vector3<T>>), Error> {
+        check_dt(dt)?;
+        if dt > self.config.max_dt {
+            return Err(Error::InvalidTimeStep);
+        }
+        if !is_valid_vector(gyro) {
+            return Err(Error::NonFinite);
+        }
+        let a = normalize(acc)?;
+        let Some(raw) = mag else {
+            return Ok((a, None));
+        };
+        if !is_valid_vector(&raw) {
+            return Err(Error::NonFinite);
+        }
+        let aligned = match &self.mis_t {
+            None => raw,
+            Some(mt) => valid(mt * raw)?,
+        };
+        Ok((a, Some(normalize(&aligned)?)))
     }
 
     /// The TRIAD attitude of the first sample: from the accelerometer `a` and the magnetometer
