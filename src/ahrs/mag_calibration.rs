@@ -135,6 +135,10 @@ pub const FIELD_DRIFT: f64 = 0.003;
 pub const FLOOR_SIGMA: f64 = 1e-3;
 /// Smallest orientation change between accepted blocks (rad).
 pub const MIN_TURN: f64 = 10.0 * core::f64::consts::PI / 180.0;
+/// `sin(MIN_TURN / 2)`, the excitation gate on the vector part of the orientation change's
+/// quaternion: a literal, so that no target evaluates a sine per block (soft float on a
+/// Cortex-M0: about 5 700 instructions). Equal to `libm::sin(MIN_TURN / 2)` (tested).
+pub const SIN_HALF_MIN_TURN: f64 = 0.08715574274765817;
 /// The calibration is applied once the hard iron's standard deviation is below this fraction of
 /// the field's norm.
 pub const DETERMINED_SIGMA: f64 = 0.01;
@@ -444,7 +448,7 @@ impl<T: Real> MagCalibration<T> {
         // gates 1–2: rest, excitation (orientation change since the last accepted block)
         let d = qmul(&conj(&self.last), q_mid);
         let turn2 = d[1] * d[1] + d[2] * d[2] + d[3] * d[3];
-        let half = T::from_f64(libm::sin(MIN_TURN * 0.5));
+        let half = T::from_f64(SIN_HALF_MIN_TURN);
         if rest || !(turn2 >= half * half) {
             return (BlockOutcome::NotExcited, None);
         }

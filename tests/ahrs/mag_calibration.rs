@@ -820,3 +820,14 @@ fn bno055_field_norm_reaches_the_offline_spread() {
     let (i8_rel, _) = bno055_field_norm::<I8F24>(10.0).unwrap();
     assert!((i8_rel - f32_rel).abs() < 5e-4, "{i8_rel} vs {f32_rel}");
 }
+
+/// The excitation gate's literal is the sine it stands for, bit for bit (floats compute the
+/// same gate as with `libm::sin`).
+#[test]
+fn excitation_threshold_is_the_sine_of_half_the_minimum_turn() {
+    use attitude::ahrs::mag_calibration::{MIN_TURN, SIN_HALF_MIN_TURN};
+    assert_eq!(
+        SIN_HALF_MIN_TURN.to_bits(),
+        libm::sin(MIN_TURN * 0.5).to_bits()
+    );
+}

@@ -61,7 +61,7 @@
 //!
 //! # Gating rule (a reading updates the estimate only if all hold)
 //! 1. **Excitation**: it differs from the last accepted reading by at least
-//!    `2 sin(`[`MIN_TURN`]` / 2)` times the field's radius (a turn of at least 10°; before the
+//!    `2 sin(`[`MIN_TURN`](super::MIN_TURN)` / 2)` times the field's radius (a turn of at least 10°; before the
 //!    radius is estimated, the scale `N`). At rest nothing is learnt, and repeated readings of
 //!    one orientation are not counted twice.
 //! 2. **Disturbance** (once the centre is known to [`PRELIMINARY_SIGMA`] of the radius, after
@@ -91,7 +91,7 @@
 use super::{
     mat_vec, soft_iron_matrix, soft_iron_rows, sub, BlockOutcome, Calibration,
     MagCalibrationEstimate, BETTER, DETERMINED_SIGMA, DISTURBANCE, FLOOR_SIGMA, MEASUREMENT_SIGMA,
-    MIN_BLOCKS, MIN_TURN, PRELIMINARY_SIGMA, REOPEN_BLOCKS, RESIDUAL_BLOCKS, UNIT_GAIN,
+    MIN_BLOCKS, PRELIMINARY_SIGMA, REOPEN_BLOCKS, RESIDUAL_BLOCKS, SIN_HALF_MIN_TURN, UNIT_GAIN,
 };
 use crate::ahrs::quat::V;
 use crate::ahrs::regression::{RecursiveRegression, Rejection};
@@ -527,7 +527,7 @@ impl<T: Real> FieldNormCalibration<T> {
             _ => self.scale,
         };
         let step = sub(reading, &self.last);
-        let chord = T::from_f64(2.0 * libm::sin(MIN_TURN * 0.5)) * radius;
+        let chord = T::from_f64(2.0 * SIN_HALF_MIN_TURN) * radius;
         if !(T::hypot3(step[0], step[1], step[2]) >= chord) {
             return BlockOutcome::NotExcited;
         }
