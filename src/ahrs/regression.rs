@@ -141,16 +141,17 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
         noise: T,
         gate: T,
     ) -> Result<T, Rejection<T>> {
-        let mut next = *self;
-        let d2 = next.sequential(rows, y, noise)?;
-        if !(d2 <= gate) {
-            return Err(Rejection::Outlier(d2));
+        // in place; any `Err` restores the state before
+        let before = *self;
+        let result = match self.sequential(rows, y, noise) {
+            Ok(d2) if !(d2 <= gate) => Err(Rejection::Outlier(d2)),
+            Ok(_) if !self.is_valid() => Err(Rejection::Invalid),
+            result => result,
+        };
+        if result.is_err() {
+            *self = before;
         }
-        if !next.is_valid() {
-            return Err(Rejection::Invalid);
-        }
-        *self = next;
-        Ok(d2)
+        result
     }
 
     /// The sequential scalar updates. [`Rejection::Outlier`] (carrying the type's infinity,
