@@ -267,6 +267,20 @@ fn calibrated_field<T: Real>(
     }
 }
 
+/// [`calibrated_field`] of a block's mean field `raw`, at the block's mid orientation: from
+/// its end `q6` back by half the block's bias-corrected `rate`.
+#[inline(always)]
+fn calibrated_block_field<T: Real>(
+    cal: &MagCalibration<T>,
+    raw: &(V<T>, T),
+    q6: &Q<T>,
+    rate: &V<T>,
+    dt: T,
+) -> Option<(V<T>, T)> {
+    let q_mid = MagCalibration::mid_orientation(q6, rate, dt);
+    calibrated_field(cal, raw, &q_mid)
+}
+
 /// A NED vector in the 6D frame: turned by `−δ` about z, `head = (cos δ, sin δ)`.
 #[inline(always)]
 fn to_6d<T: Real>(head: (T, T), v: &V<T>) -> V<T> {
@@ -359,8 +373,26 @@ impl<T: Real> Ahrs<T> {
         let raw_field = self.s.block_mean_field(x, inv, w, head)?;
         let backup = self.s;
         let (gyr, a_s, a_i) = self.s.take_block_means(&self.c, x, inv, w, head);
-        let (theta, q6) = self.gyro_corrected(&gyr, &q6, dt);
-        let field = self.calibrated_block_field(raw_field, &q6, &gyr, dt);
+        // the block's rotation, and the learnt gyroscope correction of it (skipped, with its
+        // rotation, while nothing is applied and nothing is learnt)
+        let gyro_on = self.c.gyr_online || self.gyro.is_applied();
+        let theta = if gyro_on {
+            scale3(&sub3(&gyr, &self.s.bias), dt)
+        } else {
+            [T::zero(); 3]
+        };
+        let q6 = if gyro_on {
+            self.gyro.correct_orientation(&q6, &theta)
+        } else {
+            q6
+        };
+        // the online calibration, once applied, corrects the block's mean field
+        let field = match raw_field {
+            Some(f) if self.cal.is_applied() => {
+                calibrated_block_field(&self.cal, &f, &q6, &sub3(&gyr, &self.s.bias), dt)
+            }
+            f => f,
+        };
         let c = &self.c;
         let s = &mut self.s;
         let rest = s.detect_rest(c, &gyr, &a_s, x.still, dt);
@@ -392,44 +424,17 @@ impl<T: Real> Ahrs<T> {
             self.s = backup;
             return Err(Error::Saturated);
         }
-        if self.s.t_acc_init >= self.c.tau_acc {
+        // the online calibrations learn once the inclination's start-up running mean is over
+        if c.gyr_online && s.t_acc_init >= c.tau_acc {
             self.learn_gyro_calibration(&theta, &q6_before, &backup.q_acc, &a_i, dt);
-            let rate = sub3(&gyr, &backup.bias);
-            self.learn_mag_calibration(raw_field, qc, &q6, &rate, dt, x.still);
+        }
+        if self.c.mag_online && self.s.t_acc_init >= self.c.tau_acc {
+            if let Some(field) = raw_field {
+                let rate = sub3(&gyr, &backup.bias);
+                self.learn_mag_calibration(&field, qc, &q6, &rate, dt, x.still);
+            }
         }
         Ok(self.s.status)
-    }
-
-    /// The block's rotation `θ = (ω̄ − b) T` and the 6D orientation `q6` with the learnt
-    /// gyroscope correction of that rotation; both skipped (`θ = 0`, `q6` as it is) while the
-    /// gyroscope calibration is neither applied nor learning.
-    #[inline(always)]
-    fn gyro_corrected(&self, gyr: &V<T>, q6: &Q<T>, dt: T) -> (V<T>, Q<T>) {
-        if self.c.gyr_online || self.gyro.is_applied() {
-            let theta = scale3(&sub3(gyr, &self.s.bias), dt);
-            (theta, self.gyro.correct_orientation(q6, &theta))
-        } else {
-            ([T::zero(); 3], *q6)
-        }
-    }
-
-    /// The block's mean field `(unit vector, norm)` in the 6D frame, corrected by the online
-    /// calibration once it is applied (at the block's mid orientation), as it is before.
-    #[inline(always)]
-    fn calibrated_block_field(
-        &self,
-        raw: Option<(V<T>, T)>,
-        q6: &Q<T>,
-        gyr: &V<T>,
-        dt: T,
-    ) -> Option<(V<T>, T)> {
-        match raw {
-            Some(f) if self.cal.is_applied() => {
-                let q_mid = MagCalibration::mid_orientation(q6, &sub3(gyr, &self.s.bias), dt);
-                calibrated_field(&self.cal, &f, &q_mid)
-            }
-            f => f,
-        }
     }
 
     /// The online gyroscope calibration learns from the block (its own gates decide): the
@@ -445,12 +450,10 @@ impl<T: Real> Ahrs<T> {
         a_i: &V<T>,
         dt: T,
     ) {
-        if self.c.gyr_online {
-            let usable = has_force(a_i);
-            let q_acc = self.s.q_acc;
-            self.gyro
-                .learn(theta, q6_before, q_acc_before, &q_acc, a_i, dt, usable);
-        }
+        let usable = has_force(a_i);
+        let q_acc = self.s.q_acc;
+        self.gyro
+            .learn(theta, q6_before, q_acc_before, &q_acc, a_i, dt, usable);
     }
 
     /// The online magnetometer calibration learns from the block's raw mean field, brought
@@ -460,17 +463,15 @@ impl<T: Real> Ahrs<T> {
     #[inline(always)]
     fn learn_mag_calibration(
         &mut self,
-        raw_field: Option<(V<T>, T)>,
+        raw_field: &(V<T>, T),
         qc: Option<Q<T>>,
         q6: &Q<T>,
         rate: &V<T>,
         dt: T,
         still: bool,
     ) {
-        let (true, Some((u, n))) = (self.c.mag_online, raw_field) else {
-            return;
-        };
-        let m = scale3(&u, n);
+        let (u, n) = raw_field;
+        let m = scale3(u, *n);
         let m = qc.map_or(m, |qc| qrot(&qc, &m));
         let q_mid = MagCalibration::mid_orientation(q6, rate, dt);
         if let (_, Some(r)) = self.cal.learn(&m, &q_mid, dt, still) {
