@@ -301,7 +301,20 @@ impl<T: Real> Coeffs<T> {
         let g_user = finite_pos(cfg.gravity)?;
         let g = if T::INVALID_PROPAGATES { g_user } else { 1.0 };
         let conv = |x: f64| T::try_from_f64(x).ok_or(Error::InvalidConfig);
-        let (target, known_ref) = field_target(cfg.mag_field)?;
+        let (target, known_ref) = match cfg.mag_field {
+            None => ([T::one(), T::zero()], None),
+            Some(f) => {
+                let n = libm::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+                let h = libm::hypot(f[0], f[1]);
+                if !(h > 0.0) || !n.is_finite() {
+                    return Err(Error::InvalidConfig);
+                }
+                (
+                    [conv(f[0] / h)?, conv(f[1] / h)?],
+                    Some([conv(n)?, conv(h / n)?, conv(f[2] / n)?]),
+                )
+            }
+        };
         let tau_bm = inv_or_zero(cfg.tau_bias_motion)?;
         let factor = finite_pos(cfg.mag_rejection_factor)?;
         Ok(Coeffs {
@@ -329,7 +342,17 @@ impl<T: Real> Coeffs<T> {
             inv_tau_bias_rest: conv(1.0 / finite_pos(cfg.tau_bias_rest)?)?,
             inv_tau_bias_motion: conv(tau_bm)?,
             bias_motion_on: tau_bm > 0.0,
-            interval: correction_interval(cfg.correction_interval)?,
+            interval: {
+                let i = cfg.correction_interval;
+                if !(0.0..=0.5).contains(&i) {
+                    return Err(Error::InvalidConfig);
+                }
+                if i > 0.0 {
+                    conv(1.0 / i)?;
+                }
+                conv(i)?
+            },
+
             bias_clip: conv(finite_pos(cfg.bias_clip)?)?,
             mag_norm_th: conv(finite_pos(cfg.mag_norm_th)?)?,
             sin_dip_th: conv(libm::sin(finite_pos(cfg.mag_dip_th)?.min(1.5)))?,
@@ -360,37 +383,4 @@ impl<T: Real> Coeffs<T> {
                 || cfg.acc_calibration.is_some(),
         })
     }
-}
-
-/// The heading's target `(cos, sin)` of the field's horizontal direction in NED and, for a
-/// known field `f` ([`AhrsConfig::mag_field`]), the reference `[|f|, h/|f|, f_z/|f|]` (`h` its
-/// horizontal norm); `[1, 0]` and none without one. [`Error::InvalidConfig`] for a field
-/// without a horizontal part or with a component out of range.
-fn field_target<T: Real>(field: Option<[f64; 3]>) -> Result<([T; 2], Option<V<T>>), Error> {
-    let conv = |x: f64| T::try_from_f64(x).ok_or(Error::InvalidConfig);
-    let Some(f) = field else {
-        return Ok(([T::one(), T::zero()], None));
-    };
-    let n = libm::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-    let h = libm::hypot(f[0], f[1]);
-    if !(h > 0.0) || !n.is_finite() {
-        return Err(Error::InvalidConfig);
-    }
-    Ok((
-        [conv(f[0] / h)?, conv(f[1] / h)?],
-        Some([conv(n)?, conv(h / n)?, conv(f[2] / n)?]),
-    ))
-}
-
-/// [`AhrsConfig::correction_interval`] in `T`: within `0 ..= 0.5` s, and for a positive one
-/// its inverse representable too. [`Error::InvalidConfig`] otherwise.
-fn correction_interval<T: Real>(i: f64) -> Result<T, Error> {
-    let conv = |x: f64| T::try_from_f64(x).ok_or(Error::InvalidConfig);
-    if !(0.0..=0.5).contains(&i) {
-        return Err(Error::InvalidConfig);
-    }
-    if i > 0.0 {
-        conv(1.0 / i)?;
-    }
-    conv(i)
 }
