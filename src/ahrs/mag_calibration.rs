@@ -457,6 +457,7 @@ impl<T: Real> MagCalibration<T> {
 
     /// The first block ([`MagCalibration::start`]), normalised by its own norm `N₀` (or by
     /// the restored state's).
+    #[inline(never)] // once: `start`'s matrices stay out of the frame of every block's `learn`
     fn first_block(&mut self, mean_6d: &V<T>, q_mid: &Q<T>) -> (BlockOutcome, ReferenceReset<T>) {
         let n = if self.restored {
             self.scale
@@ -505,7 +506,10 @@ impl<T: Real> MagCalibration<T> {
     }
 
     /// An excited block's gates 3–4 and update, `m6` its mean reading over `N₀` at the mid
-    /// orientation `q_mid`: `m = Rᵀ B₆ + c − J(m) e` in the sensor frame.
+    /// orientation `q_mid`: `m = Rᵀ B₆ + c − J(m) e` in the sensor frame. Not inlined: its
+    /// rows and the regression's copies (about 1 KB in 32-bit types) are on the stack only
+    /// while it runs, not in the frame of the estimator's correction that calls `learn`.
+    #[inline(never)]
     fn update_excited(&mut self, m6: &V<T>, q_mid: &Q<T>) -> (BlockOutcome, ReferenceReset<T>) {
         let zero = T::zero();
         let r = matrix(q_mid);
@@ -581,8 +585,7 @@ impl<T: Real> MagCalibration<T> {
         self.filter.floor_variances(&floor);
         if self.unit == T::one() {
             let gain = T::from_f64(UNIT_GAIN);
-            if let Some(finer) = finer_units(&self.filter, gain) {
-                self.filter = finer;
+            if to_finer_units(&mut self.filter, gain) {
                 self.unit = gain;
             }
         }
@@ -915,22 +918,18 @@ impl<T: Real> MagCalibration<T> {
     }
 }
 
-/// `filter` in units `gain` times finer ([`RecursiveRegression::in_finer_units`]) once its
+/// `filter` in units `gain` times finer ([`RecursiveRegression::to_finer_units`]) once its
 /// estimate and covariance fit them: every variance at most 1 and every parameter at most 32
-/// in magnitude after the change; `None` before, or if a value would not be valid.
-pub(super) fn finer_units<T: Real, const N: usize>(
-    filter: &RecursiveRegression<T, N>,
+/// in magnitude after the change. Returns whether it changed.
+pub(super) fn to_finer_units<T: Real, const N: usize>(
+    filter: &mut RecursiveRegression<T, N>,
     gain: T,
-) -> Option<RecursiveRegression<T, N>> {
+) -> bool {
     let p = filter.covariance();
     let small = (0..N).all(|i| p[i][i] * gain * gain <= T::one());
     let fits = filter
         .estimate()
         .iter()
         .all(|v| v.abs() * gain <= T::from_f64(32.0));
-    if small && fits {
-        filter.in_finer_units(gain)
-    } else {
-        None
-    }
+    small && fits && filter.to_finer_units(gain)
 }

@@ -210,17 +210,28 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
         Ok(d2)
     }
 
-    /// The same regression in units `gain` times finer (`x ← gain x`, `P ← gain² P`); `None`
-    /// if a value would not be valid.
-    pub fn in_finer_units(&self, gain: T) -> Option<Self> {
-        let estimate = self.estimate.map(|v| v * gain);
+    /// Changes to units `gain` times finer (`x ← gain x`, `P ← gain² P`) if every value
+    /// stays valid (the variances non-negative); returns whether it did. In place: the values
+    /// are checked first, then written.
+    pub fn to_finer_units(&mut self, gain: T) -> bool {
         let g2 = gain * gain;
-        let covariance = self.covariance.map(|row| row.map(|v| v * g2));
-        let finer = RecursiveRegression {
-            estimate,
-            covariance,
-        };
-        finer.is_valid().then_some(finer)
+        let estimate_ok = self.estimate.iter().all(|&v| (v * gain).is_valid());
+        let covariance_ok =
+            self.covariance.iter().enumerate().all(|(i, row)| {
+                row.iter().all(|&v| (v * g2).is_valid()) && row[i] * g2 >= T::zero()
+            });
+        if !(estimate_ok && covariance_ok) {
+            return false;
+        }
+        for v in self.estimate.iter_mut() {
+            *v *= gain;
+        }
+        for row in self.covariance.iter_mut() {
+            for v in row.iter_mut() {
+                *v *= g2;
+            }
+        }
+        true
     }
 
     /// Are the estimate and the covariance valid numbers, with non-negative variances?

@@ -654,8 +654,7 @@ impl<T: Real> FieldNormCalibration<T> {
         self.filter.floor_variances(&[f; NORM_PARAMETERS]);
         if self.unit == T::one() {
             let gain = T::from_f64(UNIT_GAIN);
-            if let Some(finer) = super::finer_units(&self.filter, gain) {
-                self.filter = finer;
+            if super::to_finer_units(&mut self.filter, gain) {
                 self.unit = gain;
             }
         }
