@@ -9,6 +9,8 @@
 # 3. runs the host replay (`attitude replay --scalar S --mag-cal off`, from attitude-cli:
 #    AhrsConfig::default(), as the firmware) and the QEMU replays on BROAD recordings and
 #    compares their outputs byte for byte;
+#    and, on the excerpt, the replays with the online magnetometer calibration (feature
+#    mag-online-calibration) against the host replay's default (the calibration on);
 # 4. checks the instructions per filter update against examples/firmware/budgets.txt.
 #
 # Recordings: ../shared/data/broad beside the checkout (override with ATTITUDE_SHARED=DIR);
@@ -53,6 +55,7 @@ say "firmware crate: fmt and clippy"
 (cd "$fw" && cargo fmt --check)
 (cd "$fw" && cargo clippy --release --target thumbv7em-none-eabihf --features board --bin board -- -D warnings)
 (cd "$fw" && cargo clippy --release --target thumbv6m-none-eabi --bins --lib -- -D warnings)
+(cd "$fw" && cargo clippy --release --target thumbv6m-none-eabi --bins --lib --features mag-online-calibration -- -D warnings)
 
 say "firmware crate unit tests (host)"
 (cd "$fw" && cargo test --lib)
@@ -101,6 +104,26 @@ for r in "${runs[@]}"; do
         passed=$((passed + 1))
     else
         echo "MISMATCH: $cpu $scalar $tag: QEMU output differs from the host replay (first difference above)"
+        failed=$((failed + 1))
+    fi
+done
+
+# The online magnetometer calibration (off in AhrsConfig::default(), on in the host replay's
+# default): the replay binaries built with it (feature mag-online-calibration) against
+# `attitude replay` without --mag-cal off, on the excerpt. Its learning runs on every block;
+# the M0 run also checks that its stack fits the micro:bit's 16 KiB.
+for c in "m4f f32" "m0 i8f24"; do
+    read -r cpu scalar <<<"$c"
+    say "QEMU replay with the online magnetometer calibration: $cpu $scalar on the excerpt"
+    hout="$work/host-online-$scalar.csv"
+    fout="$work/fw-online-$cpu-$scalar.csv"
+    "$host" replay --scalar "$scalar" --out "$hout" "$excerpt"
+    "$fw/replay.sh" "$excerpt" "$fout" --scalar "$scalar" --cpu "$cpu" --features mag-online-calibration
+    if cmp "$hout" "$fout"; then
+        echo "MATCH: $cpu $scalar online calibration: byte-identical to the host replay"
+        passed=$((passed + 1))
+    else
+        echo "MISMATCH: $cpu $scalar online calibration: QEMU output differs from the host replay"
         failed=$((failed + 1))
     fi
 done

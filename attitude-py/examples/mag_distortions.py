@@ -2,6 +2,8 @@
 through ``attitude.Ahrs`` (f32 by default, ENU, ``mag_online_calibration`` off and on):
 
     python attitude-py/examples/mag_distortions.py [SEED] [SCALAR]
+    python attitude-py/examples/mag_distortions.py --write DIR
+
 
 The first case is the issue's (b = [0.20, -0.10, 0.15] |B|, its S); the others draw, with
 NumPy's generator seeded by SEED (default 13), a random direction of b, per-axis scale factors
@@ -12,6 +14,10 @@ phase with it on and undistorted, how long after the start of motion the calibra
 first applied (to the 2000 samples of a chunk), and the distance of the final hard-iron
 estimate from the truth relative to |B|. The batch outputs are those of the Rust replay
 (``attitude replay --mag-cal on``).
+
+``--write DIR`` writes the issue's case of each trial as a recording instead
+(``DIR/NN_issue13.csv``, the trial's columns with the magnetometer distorted), for the replay
+tools (``attitude replay``, ``examples/firmware/replay.sh``).
 """
 
 import csv
@@ -85,6 +91,31 @@ def cases(rng):
         yield label, b, s, rng.normal(size=3)
 
 
+def write(folder):
+    """The issue's case of each trial as a CSV recording in `folder`."""
+    folder = pathlib.Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    label, size, s, direction = next(cases(np.random.default_rng(13)))
+    for t in TRIALS:
+        d = load(t)
+        field = np.linalg.norm(d["mag"][:2000], axis=1).mean()
+        b = size * field * direction / np.linalg.norm(direction)
+        mag = d["mag"] @ s.T + b
+        columns = np.column_stack(
+            [d["t"], d["gyr"], d["acc"], mag, d["q"], d["movement"].astype(float)]
+        )
+        path = folder / f"{t[:2]}_issue13.csv"
+        with open(path, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(
+                ["t", "gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z", "mag_x", "mag_y",
+                 "mag_z", "qw", "qx", "qy", "qz", "movement"]
+            )
+            for row in columns:
+                w.writerow([repr(float(x)) for x in row[:-1]] + [str(int(row[-1]))])
+        print(f"{path}: {label}, |b| = {size:.2f} |B| = {size * field:.4f}")
+
+
 def main(seed=13, scalar="f32"):
     data = {t: load(t) for t in TRIALS}
     print(
@@ -109,4 +140,7 @@ def main(seed=13, scalar="f32"):
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:])
+    if sys.argv[1:2] == ["--write"] and len(sys.argv) == 3:
+        write(sys.argv[2])
+    else:
+        main(*sys.argv[1:])

@@ -2,6 +2,7 @@
 # Replays a recording on an emulated microcontroller and writes the filter's output.
 #
 #   examples/firmware/replay.sh RECORDING OUT [--scalar f32|i8f24] [--cpu m4f|m3|m0] [--count FILE]
+#                                 [--features F]
 #
 # RECORDING: CSV (or .csv.gz) in the host replay's input layout (columns t, gyr_*, acc_*, mag_*).
 # OUT: receives `t,qw,qx,qy,qz`, byte for byte what the host replay writes for the same scalar.
@@ -11,19 +12,23 @@
 #        PIC32's MIPS32 M4K class; needs the nightly toolchain with rust-src: -Zbuild-std=core).
 # --count FILE: also count instructions per filter update with tools/qemu's TCG plugin and write
 #        its summary line to FILE.
+# --features F: cargo features of the firmware crate (mag-online-calibration: the estimator with
+#        the online magnetometer calibration on, whose output matches `attitude replay` without
+#        --mag-cal off).
 # Builds the firmware (cargo, release) and installs QEMU locally (tools/qemu/install.sh) if needed.
 # Exit status: 0 on success, non-zero if the build, the emulator or the replay failed.
 set -euo pipefail
 
-usage() { sed -n '2,18p' "$0" >&2; exit 2; }
+usage() { sed -n '2,19p' "$0" >&2; exit 2; }
 [ $# -ge 2 ] || usage
 recording="$1"; out="$2"; shift 2
-scalar=f32; cpu=""; count=""
+scalar=f32; cpu=""; count=""; features=()
 while [ $# -gt 0 ]; do
     case "$1" in
         --scalar) scalar="$2"; shift 2 ;;
         --cpu) cpu="$2"; shift 2 ;;
         --count) count="$2"; shift 2 ;;
+        --features) features=(--features "$2"); shift 2 ;;
         *) usage ;;
     esac
 done
@@ -46,13 +51,13 @@ qemu_dir="${ATTITUDE_QEMU_DIR:-$repo/target/qemu}"
 if [ "$cpu" = mips ]; then
     # Tier 3 target: no prebuilt core; nightly builds it from rust-src.
     (cd "$here" && cargo +nightly build --quiet --release --target "$target" \
-        -Zbuild-std=core -Zbuild-std-features=compiler-builtins-mem --bin "replay-$scalar")
+        -Zbuild-std=core -Zbuild-std-features=compiler-builtins-mem --bin "replay-$scalar" "${features[@]}")
     qemu="$qemu_dir/bin/qemu-system-mipsel"
     # Malta's PCI VGA and NIC want option ROMs that are not unpacked: leave them out.
     machine_args=(-M malta -cpu 4KEc -vga none -nic none)
 else
     rustup target list --installed 2>/dev/null | grep -qx "$target" || rustup target add "$target" >&2
-    (cd "$here" && cargo build --quiet --release --target "$target" --bin "replay-$scalar")
+    (cd "$here" && cargo build --quiet --release --target "$target" --bin "replay-$scalar" "${features[@]}")
     qemu="$qemu_dir/bin/qemu-system-arm"
     machine_args=(-M "$machine")
 fi

@@ -1,19 +1,18 @@
-//! The estimators the firmware runs, through the library's [`Estimator`] trait.
-//!
-//! * The replays use the host replay's default estimator, [`attitude::ahrs::Ahrs`] with
-//!   `AhrsConfig::default()` (whose `max_dt` is the host's gap limit, 1 s).
-//! * The board binary runs the library's [`ComplementaryFilter`] with the exponential integrator
-//!   and builds its configuration from `board_config.rs` (calibration, misalignment).
+//! The estimator the QEMU replays run, through the library's [`attitude::Estimator`] trait: the
+//! host replay's default, [`attitude::ahrs::Ahrs`] with `AhrsConfig::default()` (whose `max_dt`
+//! is the host's gap limit, 1 s), so that the outputs compare byte for byte with
+//! `attitude replay --mag-cal off`. With the feature `mag-online-calibration` the online
+//! magnetometer calibration is on as well (`AhrsConfig::mag_online_calibration`), to count
+//! what it costs (`replay.sh --features mag-online-calibration`); the outputs then compare with
+//! `attitude replay` without `--mag-cal off`.
 
 use attitude::ahrs::{Ahrs, AhrsConfig};
-use attitude::filter::ComplementaryFilter;
-use attitude::integrate::Exponential;
 use attitude::{Error, Real};
 
-/// The complementary filter type of the board binary.
-pub type Filter<T> = ComplementaryFilter<T, Exponential>;
-
-/// The host replay's default estimator (`Ahrs` with `AhrsConfig::default()`).
+/// The replays' estimator (`Ahrs` with `AhrsConfig::default()`, and the online magnetometer
+/// calibration with the feature `mag-online-calibration`).
 pub fn default_filter<T: Real>() -> Result<Ahrs<T>, Error> {
-    Ahrs::new(&AhrsConfig::default())
+    let mut config = AhrsConfig::default();
+    config.mag_online_calibration = cfg!(feature = "mag-online-calibration");
+    Ahrs::new(&config)
 }
