@@ -279,6 +279,9 @@ pub type ReferenceReset<T> = Option<[T; 3]>;
 pub struct MagCalibration<T: Real> {
     filter: RecursiveRegression<T, PARAMETERS>,
     scale: T,
+    /// `1 / scale` (zero before the first block): computed once, not per block (a division is
+    /// a library call in fixed point on a Cortex-M0).
+    inv_scale: T,
     started: bool,
     /// Orientation (S → 6D) of the last accepted block.
     last: Q<T>,
@@ -382,6 +385,7 @@ impl<T: Real> MagCalibration<T> {
         MagCalibration {
             filter: RecursiveRegression::new([z; PARAMETERS], prior_variances()),
             scale: z,
+            inv_scale: z,
             started: false,
             last: [T::one(), z, z, z],
             rejected: z,
@@ -433,23 +437,44 @@ impl<T: Real> MagCalibration<T> {
         duration: T,
         rest: bool,
     ) -> (BlockOutcome, ReferenceReset<T>) {
-        if !T::all_valid(mean_6d) || !T::all_valid(q_mid) || !duration.is_valid() {
+        if !T::all_valid(q_mid) {
+            return (BlockOutcome::Invalid, None);
+        }
+        self.learn_at(mean_6d, || *q_mid, duration, rest)
+    }
+
+    /// [`MagCalibration::learn`] with the mid orientation computed only when a gate needs it
+    /// (not at rest once started); `q_mid` must give a valid orientation (as
+    /// [`MagCalibration::mid_orientation`] does from a valid end orientation and rate).
+    #[inline(always)]
+    pub(super) fn learn_at(
+        &mut self,
+        mean_6d: &V<T>,
+        q_mid: impl FnOnce() -> Q<T>,
+        duration: T,
+        rest: bool,
+    ) -> (BlockOutcome, ReferenceReset<T>) {
+        if !T::all_valid(mean_6d) || !duration.is_valid() {
             return (BlockOutcome::Invalid, None);
         }
         if !self.started {
-            return self.first_block(mean_6d, q_mid);
+            return self.first_block(mean_6d, &q_mid());
         }
-        let inv = T::one() / self.scale;
+        let inv = self.inv_scale;
         let m6 = [mean_6d[0] * inv, mean_6d[1] * inv, mean_6d[2] * inv];
         if !T::all_valid(&m6) {
             return (BlockOutcome::Invalid, None);
         }
         self.add_field_drift(duration);
         // gates 1–2: rest, excitation (orientation change since the last accepted block)
+        if rest {
+            return (BlockOutcome::NotExcited, None);
+        }
+        let q_mid = &q_mid();
         let d = qmul(&conj(&self.last), q_mid);
         let turn2 = d[1] * d[1] + d[2] * d[2] + d[3] * d[3];
         let half = T::from_f64(SIN_HALF_MIN_TURN);
-        if rest || !(turn2 >= half * half) {
+        if !(turn2 >= half * half) {
             return (BlockOutcome::NotExcited, None);
         }
         self.update_excited(&m6, q_mid)
@@ -498,11 +523,7 @@ impl<T: Real> MagCalibration<T> {
     fn add_field_drift(&mut self, duration: T) {
         self.noise_scale = self.noise_scale.max(self.field_ratio());
         let q = self.in_units(FIELD_DRIFT * FIELD_DRIFT) * self.noise_scale * duration;
-        let mut noise = [T::zero(); PARAMETERS];
-        noise[0] = q;
-        noise[1] = q;
-        noise[2] = q;
-        self.filter.add_process_noise(&noise);
+        self.filter.add_process_noise_to(0, &[q; 3]);
     }
 
     /// An excited block's gates 3–4 and update, `m6` its mean reading over `N₀` at the mid
@@ -674,6 +695,7 @@ impl<T: Real> MagCalibration<T> {
             self.filter = filter;
             self.unit = T::one();
             self.scale = scale;
+            self.inv_scale = T::one() / scale;
             self.started = true;
             self.restored = false;
             self.last = *q_mid;
@@ -812,7 +834,7 @@ impl<T: Real> MagCalibration<T> {
     pub fn apply_6d(&self, mean_6d: &V<T>, q_mid: &Q<T>) -> Option<V<T>> {
         let ap = self.applied.as_ref()?;
         let r = matrix(q_mid);
-        let inv = T::one() / self.scale;
+        let inv = self.inv_scale;
         let m6 = [mean_6d[0] * inv, mean_6d[1] * inv, mean_6d[2] * inv];
         let m = mat_t_vec(&r, &m6);
         let cal = mat_vec(&ap.a, &m);
@@ -903,6 +925,7 @@ impl<T: Real> MagCalibration<T> {
         }
         let mut next = Self::new();
         next.scale = saved.scale;
+        next.inv_scale = T::one() / saved.scale;
         let mut variances = saved.variances;
         let prior = prior_variances::<T>();
         variances[0] = prior[0];

@@ -473,8 +473,8 @@ impl<T: Real> Ahrs<T> {
         let (u, n) = raw_field;
         let m = scale3(u, *n);
         let m = qc.map_or(m, |qc| qrot(&qc, &m));
-        let q_mid = MagCalibration::mid_orientation(q6, rate, dt);
-        if let (_, Some(r)) = self.cal.learn(&m, &q_mid, dt, still) {
+        let q_mid = || MagCalibration::mid_orientation(q6, rate, dt);
+        if let (_, Some(r)) = self.cal.learn_at(&m, q_mid, dt, still) {
             let s = &mut self.s;
             s.head_t = T::zero();
             s.mag_ref = r;

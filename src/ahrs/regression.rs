@@ -99,6 +99,21 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
         }
     }
 
+    /// Random-walk drift of some parameters: `P_ii += q_{i − first}` for `i` from `first` on
+    /// (as many as `noise` holds; indices beyond `N` are ignored).
+    pub fn add_process_noise_to(&mut self, first: usize, noise: &[T]) {
+        for (k, &q) in noise.iter().enumerate() {
+            let i = first + k;
+            if i >= N {
+                return;
+            }
+            let p = self.covariance[i][i] + q;
+            if p.is_valid() {
+                self.covariance[i][i] = p;
+            }
+        }
+    }
+
     /// Forgets parameter `i` and starts it afresh at `value` with variance `variance`,
     /// uncorrelated with the others (the marginal of the others is unchanged: their
     /// covariance keeps what they learnt, with or without the old parameter). An index beyond
