@@ -450,7 +450,7 @@ macro_rules! common_methods {
 /// mag_field=None, correction_interval=0.04, mounting=None (a 3 x 3 sensor -> body rotation),
 /// mag_calibration=None, acc_calibration=None, gyro_calibration=None (known calibrations
 /// x^ = A x + B as dicts {'a': (3, 3), 'b': (3,)}, the form attitude.calibration.ellipsoid
-/// returns; the gyroscope's in rad/s), mag_online_calibration=False,
+/// returns; the gyroscope's in rad/s), mag_online_calibration=True,
 /// gyro_online_calibration=False), and max_dt=1.0: a step longer than this (s) is rejected (the
 /// Rust replay's gap rule). The `config` property lists the values in force.
 ///

@@ -402,7 +402,7 @@ def test_hostile_inputs_never_raise_mid_batch(cls, scalar):
 def test_online_magnetometer_calibration_estimate(trial):
     """Issue 13's distortion m' = S m + b on the shipped trial, the online calibration on: at
     the end its hard iron is within 2 % of |B| of the truth and it is applied (measured 0.6 %);
-    off (the default), nothing is learnt; the keywords round-trip through `config`."""
+    it is the default; off, nothing is learnt; the keywords round-trip through `config`."""
     gyr, acc, mag = trial["gyr"], trial["acc"], trial["mag"]
     dt = attitude.dt_from_timestamps(trial["t"])
     norm = np.linalg.norm(mag[:2000], axis=1).mean()
@@ -410,13 +410,17 @@ def test_online_magnetometer_calibration_estimate(trial):
     s = np.array([[1.10, 0.05, 0.0], [0.05, 0.92, 0.03], [0.0, 0.03, 1.00]])
     distorted = mag @ s.T + b
     on = attitude.Ahrs(scalar="f32", mag_online_calibration=True)
-    on.update_batch(gyr, acc, distorted, dt=dt)
+    q_on = on.update_batch(gyr, acc, distorted, dt=dt)["quaternion"]
     e = on.mag_calibration
+    default = attitude.Ahrs(scalar="f32")
+    assert default.config["mag_online_calibration"] is True
+    q_default = default.update_batch(gyr, acc, distorted, dt=dt)["quaternion"]
+    assert np.array_equal(q_on, q_default)
     assert e["a"].shape == (3, 3) and e["b"].shape == (3,)
     assert e["determined"] and e["applied"]
     assert np.linalg.norm(e["hard_iron"] - b) / norm < 0.02
     assert np.all(e["hard_iron_sigma"] > 0)
-    off = attitude.Ahrs(scalar="f32")
+    off = attitude.Ahrs(scalar="f32", mag_online_calibration=False)
     off.update_batch(gyr, acc, distorted, dt=dt)
     assert not off.mag_calibration["applied"]
     # the learnt estimate starts the next run calibrated (as a device keeps it across power

@@ -96,8 +96,11 @@ pub struct AhrsConfig {
     pub acc_calibration: Option<Calibration<f64>>,
     /// Online magnetometer calibration (hard and soft iron, see
     /// [`mag_calibration`](super::mag_calibration)), learnt from the gyroscope while the
-    /// sensor turns and applied to the heading once determined. Default `false`: its cost
-    /// while learning and its accuracy are not yet within their targets (`docs/accuracy.md`).
+    /// sensor turns and applied to the heading once determined. Default `true`: every real
+    /// board's magnetometer has hard and soft iron; on a calibrated magnetometer the learnt
+    /// calibration is never applied and the outputs are those with `false`. Its learning costs
+    /// instructions (`docs/accuracy.md`: about 70–180 per update on the host and on a
+    /// Cortex-M4F): set `false` where a known calibration is given or every instruction counts.
     pub mag_online_calibration: bool,
     /// A known gyroscope calibration `ω̂ = A ω + B` (scale and misalignment correction `A`, and
     /// `B = −A b` for a known bias `b`), rad/s, applied to every reading in the sensor frame
@@ -140,7 +143,7 @@ impl Default for AhrsConfig {
             mounting: None,
             mag_calibration: None,
             acc_calibration: None,
-            mag_online_calibration: false,
+            mag_online_calibration: true,
             gyro_calibration: None,
             gyro_online_calibration: false,
         }

@@ -96,8 +96,8 @@
 //! gyro-aided model above.
 //!
 //! # Status
-//! Default off ([`super::AhrsConfig::mag_online_calibration`]: the microcontrollers'
-//! instruction budgets); the host replay tool turns it on. What it reaches and costs is
+//! On by default ([`super::AhrsConfig::mag_online_calibration`]), in the replay tool and on
+//! the board; the firmware's budget replays run without it. What it reaches and costs is
 //! measured in `docs/accuracy.md`. A saved calibration ([`MagCalibration::set_state`]) or the
 //! offline fit ([`crate::calibration::gyro_aided`]) is applied from the first block.
 //!

@@ -526,6 +526,33 @@ fn ahrs_learns_and_applies_the_calibration() {
     ahrs_learns::<I8F24>();
 }
 
+/// The online calibration is on by default; on a calibrated magnetometer (no hard or soft
+/// iron) it is learnt, never applied, and the estimates are bit for bit those with it off
+/// (every sample's heading error and the final orientation).
+fn default_keeps_a_calibrated_magnetometer<T: Real>() {
+    let default = attitude::ahrs::AhrsConfig::default();
+    assert!(default.mag_online_calibration);
+    let mut off = default.clone();
+    off.mag_online_calibration = false;
+    let clean = Case {
+        b: [0.0; 3],
+        s: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+    };
+    let (f, err) = ahrs_tumble::<T>(&clean, 90.0, &default);
+    let (g, err_off) = ahrs_tumble::<T>(&clean, 90.0, &off);
+    let est = f.mag_calibration();
+    assert!(est.determined && !est.applied, "{}", T::NAME);
+    assert_eq!(err, err_off, "{}", T::NAME);
+    assert_eq!(f.quaternion(), g.quaternion(), "{}", T::NAME);
+}
+
+#[test]
+fn default_keeps_a_calibrated_magnetometer_unchanged() {
+    default_keeps_a_calibrated_magnetometer::<f64>();
+    default_keeps_a_calibrated_magnetometer::<f32>();
+    default_keeps_a_calibrated_magnetometer::<I8F24>();
+}
+
 // The magnetometer-only path: `FieldNormCalibration` (a recursive ellipsoid fit).
 
 use attitude::ahrs::mag_calibration::FieldNormCalibration;

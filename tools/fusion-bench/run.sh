@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Ahrs<f32> against x-io Fusion's C core and VQF's C++ side by side in one process, on BROAD
 # trial 02 (tests/data/broad): ns per sample and per-round ratios, and with `callgrind` the
-# instructions per sample of each variant.
+# instructions per sample of each variant. Ahrs runs its default configuration without the
+# online magnetometer calibration (the peers have none), and in a seventh variant the default
+# itself (the calibration learning; trial 02's magnetometer is calibrated, so it is never applied).
 #
 # Neither peer's source is in this repository: pip downloads the sdists of imufusion 1.3.3
 # (x-io Fusion; its Fusion/ folder is the C core) and vqf 2.1.2 (its vqf/cpp), whose sha256
@@ -67,10 +69,11 @@ export FUSION_BENCH_OBJ="$obj" FUSION_BENCH_DATA="$data"
 bin="$work/target/release/fusion-bench"
 
 if [ "${1:-}" = callgrind ]; then
-    names=(att_batch att_loop fus_run fus_run vqf64_run vqf32_run)
-    labels=("Ahrs<f32> update_batch" "Ahrs<f32> update loop" "Fusion advanced" "Fusion defaults" "VQF f64" "VQF f32")
+    names=(att_batch att_loop fus_run fus_run vqf64_run vqf32_run att_batch)
+    labels=("Ahrs<f32> update_batch" "Ahrs<f32> update loop" "Fusion advanced" "Fusion defaults" "VQF f64" "VQF f32"
+        "update_batch, mag cal. on")
     n=$(($(wc -l < "$data") - 1))
-    for v in 0 1 2 3 4 5; do
+    for v in 0 1 2 3 4 5 6; do
         out="$work/callgrind.$v.out"
         valgrind --tool=callgrind --callgrind-out-file="$out" --toggle-collect="*${names[$v]}*" \
             "$bin" one "$v" > /dev/null 2> "$work/callgrind.$v.log"

@@ -84,7 +84,7 @@ const NAMES: [&str; 7] = [
     "Fusion defaults (C, gcc -O2)",
     "VQF 2.1.2 f64 (C++, g++ -O2)",
     "VQF 2.1.2 f32 (C++, g++ -O2)",
-    "(empty)",
+    "attitude update_batch, mag cal. on",
 ];
 
 fn main() {
@@ -92,7 +92,13 @@ fn main() {
     let d = load();
     let n = d.n;
     let rate = (1.0 / d.dt) as f32;
-    let f0 = Ahrs::<f32>::new(&AhrsConfig::default()).unwrap();
+    // like for like with Fusion and VQF, which do not calibrate the magnetometer: the default
+    // configuration without its online magnetometer calibration (variant 6 runs the default)
+    let mut like_peers = AhrsConfig::default();
+    like_peers.mag_online_calibration = false;
+    let f0 = Ahrs::<f32>::new(&like_peers).unwrap();
+    let f_cal = Ahrs::<f32>::new(&AhrsConfig::default()).unwrap();
+    let mut qc = vec![Quaternion::<f32>::default(); n];
     let samples: Vec<Sample<f32>> = d
         .rows
         .iter()
@@ -177,8 +183,12 @@ fn main() {
                 e
             }
             _ => {
+                let mut f = black_box(f_cal);
                 let t = Instant::now();
-                t.elapsed().as_secs_f64()
+                att_batch(&mut f, black_box(&samples), &mut qc);
+                let e = t.elapsed().as_secs_f64();
+                black_box(&qc);
+                e
             }
         }
     };
@@ -192,7 +202,7 @@ fn main() {
     }
 
     let passes: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(40);
-    let vars: Vec<usize> = vec![0, 1, 2, 3, 4, 5];
+    let vars: Vec<usize> = vec![0, 1, 2, 3, 4, 5, 6];
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); 7];
     // 2 warm-up rounds discarded; order rotates each round
     for round in 0..passes + 2 {
@@ -219,7 +229,7 @@ fn main() {
         let r: Vec<f64> = times[a].iter().zip(&times[b]).map(|(x, y)| x / y).collect();
         stats(&r)
     };
-    for (a, b) in [(0, 2), (1, 2), (0, 3), (1, 0), (4, 2), (5, 2), (0, 4), (0, 5)] {
+    for (a, b) in [(0, 2), (1, 2), (0, 3), (1, 0), (4, 2), (5, 2), (0, 4), (0, 5), (6, 2), (6, 0)] {
         let (mn, md, mx) = ratio(a, b);
         println!("ratio {:>32} / {:<30} per-round min {:.3} median {:.3} max {:.3}", NAMES[a], NAMES[b], mn, md, mx);
     }
