@@ -101,6 +101,14 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
 
     /// Random-walk drift of some parameters: `P_ii += q_{i − first}` for `i` from `first` on
     /// (as many as `noise` holds; indices beyond `N` are ignored).
+    ///
+    /// ```
+    /// use attitude::ahrs::regression::RecursiveRegression;
+    /// let mut r = RecursiveRegression::<f64, 3>::new([0.0; 3], [1.0; 3]);
+    /// r.add_process_noise_to(1, &[0.5, 0.25, 9.0]); // the third is beyond N: ignored
+    /// let p = r.covariance();
+    /// assert_eq!([p[0][0], p[1][1], p[2][2]], [1.0, 1.5, 1.25]);
+    /// ```
     pub fn add_process_noise_to(&mut self, first: usize, noise: &[T]) {
         for (k, &q) in noise.iter().enumerate() {
             let i = first + k;
