@@ -532,7 +532,7 @@ fn ahrs_learns_and_applies_the_calibration() {
 fn default_keeps_a_calibrated_magnetometer<T: Real>() {
     let default = attitude::ahrs::AhrsConfig::default();
     assert!(default.mag_online_calibration);
-    let mut off = default.clone();
+    let mut off = default;
     off.mag_online_calibration = false;
     let clean = Case {
         b: [0.0; 3],
