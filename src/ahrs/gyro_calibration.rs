@@ -27,7 +27,14 @@
 //!   separate them), a random walk;
 //! * the lever arm `ℓ = r/g` (3): a hand-held sensor turns about a pivot (wrist, elbow) at `r`,
 //!   so its velocity is `R (ω × r)`, whose change is `ℓ · (aᵣ(sensor) × ω)` — the largest part
-//!   of `Δv` in fast rotations — a random walk too.
+//!   of `Δv` in fast rotations — a random walk too;
+//! * the accelerometer's delay `τ` against the gyroscope (1; sampling latency, the
+//!   accelerometer's low-pass filter, or a data set that pairs each accelerometer sample with
+//!   the gyroscope's next interval): the specific force then shows the tilt of `τ` earlier, a
+//!   drift `α = τ R ω` whose integral `τ (Φ − Φ(t₀)) vec(I)` is in phase with the rotation
+//!   angle, where the scale's (`Ψ p`) lags it and the lever arm's (`∝ ω`) leads it. Without it
+//!   a delay is learnt as calibration: on a trajectory turning by 180° at 51 °/s, a one-sample
+//!   offset at 50 Hz (20 ms) is a 1° tilt during the turns.
 //!
 //! # The learning frame and the application rule
 //! The regression is linearised at the current estimate `Ê`: it integrates its own frame with
@@ -74,13 +81,14 @@
 //! # Cost
 //! Per correction block (nothing per sample): the learning frame's step (three quaternion
 //! products and four rotations), and the 18 + 6 + 2 regressor entries and their time
-//! integrals. Per window: two scalar updates of the 19-parameter regression. Measured in
+//! integrals. Per window: two scalar updates of the 20-parameter regression. Measured in
 //! `docs/accuracy.md`; this is why it is off by default.
 //!
 //! # Units and scaling
 //! The calibration parameters are in percent, the equations are scaled by 10, the bias error
-//! is in units of 0.01 rad/s and the lever arm of 0.01 s², and the segment's time integrals are
-//! stored times 1/8, so every value stays well inside I8F24's ±128.
+//! is in units of 0.01 rad/s, the lever arm of 0.01 s² and the delay of 0.01 s, and the
+//! segment's time integrals are stored times 1/8, so every value stays well inside I8F24's
+//! ±128.
 //!
 //! Invalid input leaves the state unchanged; the state never holds an invalid number.
 
@@ -139,12 +147,18 @@ pub const CHI_SQUARE_GATE: f64 = 13.8;
 const PERCENT: f64 = 100.0;
 const EQUATION_SCALE: f64 = 10.0;
 /// The estimator's parameters: the calibration's, the segment's gravity offset (2) and
-/// velocity change (2), the bias error (3) and the lever arm (3).
-const STATES: usize = PARAMETERS + 10;
+/// velocity change (2), the bias error (3), the lever arm (3) and the accelerometer's delay (1).
+const STATES: usize = PARAMETERS + 11;
 const OFFSET: usize = PARAMETERS;
 const VELOCITY: usize = PARAMETERS + 2;
 const BIAS: usize = PARAMETERS + 4;
 const LEVER: usize = PARAMETERS + 7;
+const DELAY: usize = PARAMETERS + 10;
+/// The unit of the accelerometer's delay (s).
+const DELAY_UNIT: f64 = 0.01;
+/// Prior standard deviation of the accelerometer's delay against the gyroscope (s): sampling
+/// latency and the accelerometer's low-pass filter, or a sample's offset in the convention.
+pub const PRIOR_DELAY: f64 = 0.02;
 /// The unit of the lever arm `ℓ = r/g` (s²: 0.01 s² is about 0.1 m).
 const LEVER_UNIT: f64 = 0.01;
 /// Prior standard deviation of the lever arm (s²; about 0.3 m).
@@ -271,9 +285,10 @@ fn prior_variances<T: Real>() -> [T; STATES] {
     for x in v.iter_mut().skip(BIAS).take(3) {
         *x = squared_scaled(PRIOR_BIAS, 1.0 / BIAS_UNIT);
     }
-    for x in v.iter_mut().skip(LEVER) {
+    for x in v.iter_mut().skip(LEVER).take(3) {
         *x = squared_scaled(PRIOR_LEVER, 1.0 / LEVER_UNIT);
     }
+    v[DELAY] = squared_scaled(PRIOR_DELAY, 1.0 / DELAY_UNIT);
     v
 }
 
@@ -606,6 +621,11 @@ impl<T: Real> GyroCalibration<T> {
             h_x[LEVER + i] = (g.lever_now[0][i] - g.lever_start[0][i]) * to_lever;
             h_y[LEVER + i] = (g.lever_now[1][i] - g.lever_start[1][i]) * to_lever;
         }
+        // an accelerometer delayed by τ against the gyroscope reads the tilt of τ earlier: a
+        // drift α = τ R ω, whose integral is τ (Φ − Φ(start)) p₁ (p₁ = I, the trace entries)
+        let to_delay = T::from_f64(EQUATION_SCALE * DELAY_UNIT);
+        h_x[DELAY] = -(g.phi[9] + g.phi[13] + g.phi[17]) * to_delay;
+        h_y[DELAY] = (g.phi[0] + g.phi[4] + g.phi[8]) * to_delay;
         let scale = T::from_f64(EQUATION_SCALE);
         let y = [y_x * scale, y_y * scale];
         let gate = T::from_f64(CHI_SQUARE_GATE);
@@ -615,7 +635,7 @@ impl<T: Real> GyroCalibration<T> {
         let qb = squared_scaled::<T>(BIAS_PROCESS_NOISE, 1.0 / BIAS_UNIT);
         process[BIAS..LEVER].copy_from_slice(&[qb; 3]);
         let ql = squared_scaled::<T>(LEVER_PROCESS_NOISE, 1.0 / LEVER_UNIT);
-        process[LEVER..].copy_from_slice(&[ql; 3]);
+        process[LEVER..DELAY].copy_from_slice(&[ql; 3]);
         let mut next = self.regression;
         next.add_process_noise(&process);
         let distance = next.distance(&[h_x, h_y], &y, self.noise)?;
