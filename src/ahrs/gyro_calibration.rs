@@ -258,6 +258,13 @@ pub struct GyroCalibration<T: Real> {
     learning: Q<T>,
     /// The mean rate of the last block (rad/s).
     rate: V<T>,
+    /// The estimator's gyroscope bias of the last block (rad/s).
+    bias: V<T>,
+    /// The bias the learning frame integrates with during the segment (rad/s): the estimator's
+    /// at the segment's start.
+    reference_bias: V<T>,
+    /// Whether `reference_bias` is set (the first segment has started).
+    referenced: bool,
     window: Window<T>,
     segment: Segment<T>,
 }
@@ -408,6 +415,9 @@ impl<T: Real> GyroCalibration<T> {
             any_applied: false,
             learning: [one, z, z, z],
             rate: [z; 3],
+            bias: [z; 3],
+            reference_bias: [z; 3],
+            referenced: false,
             window: Window::new(),
             segment: Segment::new([[z; 3]; 2], [[z; 3]; 2], z, [[z; 3]; 2], false),
         }
@@ -434,8 +444,8 @@ impl<T: Real> GyroCalibration<T> {
         }
     }
 
-    /// One correction block: its rotation `theta` (rad, bias-corrected, sensor frame, no
-    /// calibration applied), the estimator's 6D orientation `q6` at its end (the applied
+    /// One correction block: its rotation `theta` (rad, corrected by the estimator's gyroscope
+    /// bias `bias` (rad/s), sensor frame, no calibration applied), the estimator's 6D orientation `q6` at its end (the applied
     /// correction included), the inclination rotation before (`q_acc`, quasi-inertial → 6D,
     /// the one `force` was rotated with) and after the block's correction (`q_acc_next`), the
     /// block's mean specific force `force` in the quasi-inertial frame (g), its duration `dt`
@@ -445,6 +455,7 @@ impl<T: Real> GyroCalibration<T> {
     pub fn learn(
         &mut self,
         theta: &V<T>,
+        bias: &V<T>,
         q6: &Q<T>,
         q_acc: &Q<T>,
         q_acc_next: &Q<T>,
@@ -452,12 +463,21 @@ impl<T: Real> GyroCalibration<T> {
         dt: T,
         usable: bool,
     ) -> Option<T> {
-        let ok = T::all_valid(theta) && T::all_valid(q6) && T::all_valid(force) && dt.is_valid();
+        let ok = T::all_valid(theta)
+            && T::all_valid(bias)
+            && T::all_valid(q6)
+            && T::all_valid(force)
+            && dt.is_valid();
         if !ok {
             self.window.usable = false;
             return None;
         }
-        let (learning, q_learning, predicted_body) = self.advance_learning_frame(theta, q6, q_acc);
+        if !self.referenced {
+            self.reference_bias = *bias;
+            self.referenced = true;
+        }
+        let (learning, q_learning, predicted_body) =
+            self.advance_learning_frame(theta, bias, dt, q6, q_acc);
         let f = qrot(&learning, force);
         let (mut wn, mut g) = (self.window, self.segment);
         let back = conj(&q_learning);
@@ -489,6 +509,7 @@ impl<T: Real> GyroCalibration<T> {
         }
         self.learning = learning;
         self.rate = rate;
+        self.bias = *bias;
         self.window = wn;
         self.segment = g;
         if wn.duration >= T::from_f64(WINDOW) {
@@ -498,19 +519,28 @@ impl<T: Real> GyroCalibration<T> {
         }
     }
 
-    /// The learning frame after a block of rotation `theta` ending at the 6D orientation `q6`
-    /// (`q_acc` the inclination rotation the block ran with): its rotation against the
-    /// quasi-inertial frame grows by the difference of the two corrections,
-    /// `δ = (E_applied − Ê) θ`, taken at the block's mid-point. Returns the new learning
-    /// frame (against the quasi-inertial one), the orientation in it (`learning ⊗ q_gyr`)
-    /// and the rotation the linearisation point predicts, `Ê θ`.
-    fn advance_learning_frame(&self, theta: &V<T>, q6: &Q<T>, q_acc: &Q<T>) -> (Q<T>, Q<T>, V<T>) {
+    /// The learning frame after a block of rotation `theta` (corrected by the estimator's
+    /// `bias`, duration `dt`) ending at the 6D orientation `q6` (`q_acc` the inclination
+    /// rotation the block ran with): its rotation against the quasi-inertial frame grows by the
+    /// difference of the two integrations, `δ = (E_applied − Ê) θ + (b − b_ref) dt`, taken at
+    /// the block's mid-point: the learning frame holds the bias at the segment's reference
+    /// `b_ref`, so the estimator's own changes of its bias (known) are not a drift to explain.
+    /// Returns the new learning frame (against the quasi-inertial one), the orientation in it
+    /// (`learning ⊗ q_gyr`) and the rotation the linearisation point predicts, `Ê θ`.
+    fn advance_learning_frame(
+        &self,
+        theta: &V<T>,
+        bias: &V<T>,
+        dt: T,
+        q6: &Q<T>,
+        q_acc: &Q<T>,
+    ) -> (Q<T>, Q<T>, V<T>) {
         let h = T::HALF;
         let estimate = self.linearisation_point();
         let mut delta = flat_mat_vec(&self.applied, theta);
         let predicted_body = flat_mat_vec(&estimate, theta);
         for i in 0..3 {
-            delta[i] -= predicted_body[i];
+            delta[i] += (bias[i] - self.reference_bias[i]) * dt - predicted_body[i];
         }
         let c = cross(theta, &delta);
         let delta_end = [
@@ -576,6 +606,15 @@ impl<T: Real> GyroCalibration<T> {
         let rate = self.segment_rate();
         let lever = [cross(&sensor[0], &rate), cross(&sensor[1], &rate)];
         self.segment = Segment::new(axes, sensor, self.segment_limit(), lever, true);
+        // the new segment holds the estimator's bias of now: the bias error it sees,
+        // `b − b_ref`, moves by the change of the reference
+        let to_units = T::from_f64(1.0 / BIAS_UNIT);
+        for i in 0..3 {
+            let change = self.bias[i] - self.reference_bias[i];
+            self.regression
+                .shift_parameter(BIAS + i, -change * to_units);
+        }
+        self.reference_bias = self.bias;
         let v = squared_scaled(PRIOR_OFFSET, EQUATION_SCALE);
         self.regression.restart_parameter(OFFSET, z, v);
         self.regression.restart_parameter(OFFSET + 1, z, v);

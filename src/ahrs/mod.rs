@@ -376,8 +376,9 @@ impl<T: Real> Ahrs<T> {
         // the block's rotation, and the learnt gyroscope correction of it (skipped, with its
         // rotation, while nothing is applied and nothing is learnt)
         let gyro_on = self.c.gyr_online || self.gyro.is_applied();
+        let theta_bias = self.s.bias;
         let theta = if gyro_on {
-            scale3(&sub3(&gyr, &self.s.bias), dt)
+            scale3(&sub3(&gyr, &theta_bias), dt)
         } else {
             [T::zero(); 3]
         };
@@ -426,7 +427,7 @@ impl<T: Real> Ahrs<T> {
         }
         // the online calibrations learn once the inclination's start-up running mean is over
         if c.gyr_online && s.t_acc_init >= c.tau_acc {
-            self.learn_gyro_calibration(&theta, &q6_before, &backup.q_acc, &a_i, dt);
+            self.learn_gyro_calibration(&theta, &theta_bias, &q6_before, &backup.q_acc, &a_i, dt);
         }
         if self.c.mag_online && self.s.t_acc_init >= self.c.tau_acc {
             if let Some(field) = raw_field {
@@ -438,13 +439,14 @@ impl<T: Real> Ahrs<T> {
     }
 
     /// The online gyroscope calibration learns from the block (its own gates decide): the
-    /// rotation `θ`, the 6D orientation before the inclination step and the quasi-inertial
-    /// frame before (`q_acc_before`) and after it, and the block's specific force `a_i` in
-    /// that frame.
+    /// rotation `θ` and the bias it was corrected by, the 6D orientation before the
+    /// inclination step and the quasi-inertial frame before (`q_acc_before`) and after it,
+    /// and the block's specific force `a_i` in that frame.
     #[inline(always)]
     fn learn_gyro_calibration(
         &mut self,
         theta: &V<T>,
+        bias: &V<T>,
         q6_before: &Q<T>,
         q_acc_before: &Q<T>,
         a_i: &V<T>,
@@ -452,8 +454,16 @@ impl<T: Real> Ahrs<T> {
     ) {
         let usable = has_force(a_i);
         let q_acc = self.s.q_acc;
-        self.gyro
-            .learn(theta, q6_before, q_acc_before, &q_acc, a_i, dt, usable);
+        self.gyro.learn(
+            theta,
+            bias,
+            q6_before,
+            q_acc_before,
+            &q_acc,
+            a_i,
+            dt,
+            usable,
+        );
     }
 
     /// The online magnetometer calibration learns from the block's raw mean field, brought

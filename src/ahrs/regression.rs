@@ -130,6 +130,19 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
         self.estimate[i] = value;
     }
 
+    /// Moves parameter `i` by a known `delta` (a change of its definition: `x_i ← x_i + δ`,
+    /// the covariance unchanged). An index beyond `N`, or a result that is not valid, changes
+    /// nothing.
+    pub fn shift_parameter(&mut self, i: usize, delta: T) {
+        if i >= N {
+            return;
+        }
+        let x = self.estimate[i] + delta;
+        if x.is_valid() {
+            self.estimate[i] = x;
+        }
+    }
+
     /// Keeps every variance at or above its floor: `P_ii ← max(P_ii, floor_i)`.
     pub fn floor_variances(&mut self, floor: &[T; N]) {
         for i in 0..N {
