@@ -24,7 +24,7 @@
 //!   `t₀` (2 each);
 //! * the bias error `δb` (3; the estimator's bias-in-motion loop turns part of a scale error
 //!   into a bias error, and for a steady rotation both drift alike: only changes of the rate
-//!   separate them), a random walk;
+//!   separate them), a random walk, against the bias the learning frame holds (below);
 //! * the lever arm `ℓ = r/g` (3): a hand-held sensor turns about a pivot (wrist, elbow) at `r`,
 //!   so its velocity is `R (ω × r)`, whose change is `ℓ · (aᵣ(sensor) × ω)` — the largest part
 //!   of `Δv` in fast rotations — a random walk too;
@@ -39,7 +39,10 @@
 //! # The learning frame and the application rule
 //! The regression is linearised at the current estimate `Ê`: it integrates its own frame with
 //! `(I − Ê) ω_m` (kept as a rotation against the estimator's quasi-inertial frame, which
-//! integrates only the applied entries), and adds the drift `Ê` predicts back (`c`). So the
+//! integrates only the applied entries), and adds the drift `Ê` predicts back (`c`). Its frame
+//! holds the estimator's bias of the segment's start, `b_ref`, for the whole segment (it adds
+//! `(b − b_ref) dt` per block), so the estimator's own, known changes of its bias are no drift
+//! to explain; at a new segment the bias error moves by the known `−Δb_ref`. So the
 //! drift it measures is the residual, which stays a small angle: a segment ends when its
 //! rotation could make it larger than [`SEGMENT_DRIFT`] given the estimate's uncertainty, or
 //! after [`SEGMENT_TIME`]. The estimator applies an entry of `Ê` once it is determined: its
