@@ -83,3 +83,24 @@ fn restart_parameter_forgets_one_parameter() {
     r.restart_parameter(3, 9.0, 9.0);
     assert_eq!(r, kept);
 }
+
+/// `shift_parameter` moves one estimate by a known amount, the covariance and the others
+/// untouched; an index beyond `N`, or a result beyond the type's range, changes nothing.
+#[test]
+fn shift_parameter_moves_one_estimate() {
+    let mut r = RecursiveRegression::<f64, 3>::new([1.0, 2.0, 3.0], [1.0; 3]);
+    r.update(&[[1.0, 1.0, 1.0]], &[5.0], 0.1, 100.0).unwrap();
+    let before = r;
+    r.shift_parameter(1, 0.25);
+    assert_eq!(r.covariance(), before.covariance());
+    let (x, x0) = (r.estimate(), before.estimate());
+    assert_eq!(x, &[x0[0], x0[1] + 0.25, x0[2]]);
+    let kept = r;
+    r.shift_parameter(3, 1.0);
+    assert_eq!(r, kept);
+    let t = I8F24::from_f64;
+    let mut r8 = RecursiveRegression::<I8F24, 2>::new([t(100.0), t(0.0)], [t(1.0); 2]);
+    let kept8 = r8;
+    r8.shift_parameter(0, t(100.0));
+    assert_eq!(r8, kept8);
+}
