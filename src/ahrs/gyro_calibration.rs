@@ -24,15 +24,25 @@
 //!   `t₀` (2 each);
 //! * the bias error `δb` (3; the estimator's bias-in-motion loop turns part of a scale error
 //!   into a bias error, and for a steady rotation both drift alike: only changes of the rate
-//!   separate them), a random walk;
+//!   separate them), a random walk, against the bias the learning frame holds (below);
 //! * the lever arm `ℓ = r/g` (3): a hand-held sensor turns about a pivot (wrist, elbow) at `r`,
 //!   so its velocity is `R (ω × r)`, whose change is `ℓ · (aᵣ(sensor) × ω)` — the largest part
-//!   of `Δv` in fast rotations — a random walk too.
+//!   of `Δv` in fast rotations — a random walk too;
+//! * the accelerometer's delay `τ` against the gyroscope (1; sampling latency, the
+//!   accelerometer's low-pass filter, or a data set that pairs each accelerometer sample with
+//!   the gyroscope's next interval): the specific force then shows the tilt of `τ` earlier, a
+//!   drift `α = τ R ω` whose integral `τ (Φ − Φ(t₀)) vec(I)` is in phase with the rotation
+//!   angle, where the scale's (`Ψ p`) lags it and the lever arm's (`∝ ω`) leads it. Without it
+//!   a delay is learnt as calibration: on a trajectory turning by 180° at 51 °/s, a one-sample
+//!   offset at 50 Hz (20 ms) is a 1° tilt during the turns.
 //!
 //! # The learning frame and the application rule
 //! The regression is linearised at the current estimate `Ê`: it integrates its own frame with
 //! `(I − Ê) ω_m` (kept as a rotation against the estimator's quasi-inertial frame, which
-//! integrates only the applied entries), and adds the drift `Ê` predicts back (`c`). So the
+//! integrates only the applied entries), and adds the drift `Ê` predicts back (`c`). Its frame
+//! holds the estimator's bias of the segment's start, `b_ref`, for the whole segment (it adds
+//! `(b − b_ref) dt` per block), so the estimator's own, known changes of its bias are no drift
+//! to explain; at a new segment the bias error moves by the known `−Δb_ref`. So the
 //! drift it measures is the residual, which stays a small angle: a segment ends when its
 //! rotation could make it larger than [`SEGMENT_DRIFT`] given the estimate's uncertainty, or
 //! after [`SEGMENT_TIME`]. The estimator applies an entry of `Ê` once it is determined: its
@@ -74,13 +84,14 @@
 //! # Cost
 //! Per correction block (nothing per sample): the learning frame's step (three quaternion
 //! products and four rotations), and the 18 + 6 + 2 regressor entries and their time
-//! integrals. Per window: two scalar updates of the 19-parameter regression. Measured in
+//! integrals. Per window: two scalar updates of the 20-parameter regression. Measured in
 //! `docs/accuracy.md`; this is why it is off by default.
 //!
 //! # Units and scaling
 //! The calibration parameters are in percent, the equations are scaled by 10, the bias error
-//! is in units of 0.01 rad/s and the lever arm of 0.01 s², and the segment's time integrals are
-//! stored times 1/8, so every value stays well inside I8F24's ±128.
+//! is in units of 0.01 rad/s, the lever arm of 0.01 s² and the delay of 0.01 s, and the
+//! segment's time integrals are stored times 1/8, so every value stays well inside I8F24's
+//! ±128.
 //!
 //! Invalid input leaves the state unchanged; the state never holds an invalid number.
 
@@ -139,12 +150,18 @@ pub const CHI_SQUARE_GATE: f64 = 13.8;
 const PERCENT: f64 = 100.0;
 const EQUATION_SCALE: f64 = 10.0;
 /// The estimator's parameters: the calibration's, the segment's gravity offset (2) and
-/// velocity change (2), the bias error (3) and the lever arm (3).
-const STATES: usize = PARAMETERS + 10;
+/// velocity change (2), the bias error (3), the lever arm (3) and the accelerometer's delay (1).
+const STATES: usize = PARAMETERS + 11;
 const OFFSET: usize = PARAMETERS;
 const VELOCITY: usize = PARAMETERS + 2;
 const BIAS: usize = PARAMETERS + 4;
 const LEVER: usize = PARAMETERS + 7;
+const DELAY: usize = PARAMETERS + 10;
+/// The unit of the accelerometer's delay (s).
+const DELAY_UNIT: f64 = 0.01;
+/// Prior standard deviation of the accelerometer's delay against the gyroscope (s): sampling
+/// latency and the accelerometer's low-pass filter, or a sample's offset in the convention.
+pub const PRIOR_DELAY: f64 = 0.02;
 /// The unit of the lever arm `ℓ = r/g` (s²: 0.01 s² is about 0.1 m).
 const LEVER_UNIT: f64 = 0.01;
 /// Prior standard deviation of the lever arm (s²; about 0.3 m).
@@ -244,6 +261,13 @@ pub struct GyroCalibration<T: Real> {
     learning: Q<T>,
     /// The mean rate of the last block (rad/s).
     rate: V<T>,
+    /// The estimator's gyroscope bias of the last block (rad/s).
+    bias: V<T>,
+    /// The bias the learning frame integrates with during the segment (rad/s): the estimator's
+    /// at the segment's start.
+    reference_bias: V<T>,
+    /// Whether `reference_bias` is set (the first segment has started).
+    referenced: bool,
     window: Window<T>,
     segment: Segment<T>,
 }
@@ -271,9 +295,10 @@ fn prior_variances<T: Real>() -> [T; STATES] {
     for x in v.iter_mut().skip(BIAS).take(3) {
         *x = squared_scaled(PRIOR_BIAS, 1.0 / BIAS_UNIT);
     }
-    for x in v.iter_mut().skip(LEVER) {
+    for x in v.iter_mut().skip(LEVER).take(3) {
         *x = squared_scaled(PRIOR_LEVER, 1.0 / LEVER_UNIT);
     }
+    v[DELAY] = squared_scaled(PRIOR_DELAY, 1.0 / DELAY_UNIT);
     v
 }
 
@@ -393,6 +418,9 @@ impl<T: Real> GyroCalibration<T> {
             any_applied: false,
             learning: [one, z, z, z],
             rate: [z; 3],
+            bias: [z; 3],
+            reference_bias: [z; 3],
+            referenced: false,
             window: Window::new(),
             segment: Segment::new([[z; 3]; 2], [[z; 3]; 2], z, [[z; 3]; 2], false),
         }
@@ -419,8 +447,8 @@ impl<T: Real> GyroCalibration<T> {
         }
     }
 
-    /// One correction block: its rotation `theta` (rad, bias-corrected, sensor frame, no
-    /// calibration applied), the estimator's 6D orientation `q6` at its end (the applied
+    /// One correction block: its rotation `theta` (rad, corrected by the estimator's gyroscope
+    /// bias `bias` (rad/s), sensor frame, no calibration applied), the estimator's 6D orientation `q6` at its end (the applied
     /// correction included), the inclination rotation before (`q_acc`, quasi-inertial → 6D,
     /// the one `force` was rotated with) and after the block's correction (`q_acc_next`), the
     /// block's mean specific force `force` in the quasi-inertial frame (g), its duration `dt`
@@ -430,6 +458,7 @@ impl<T: Real> GyroCalibration<T> {
     pub fn learn(
         &mut self,
         theta: &V<T>,
+        bias: &V<T>,
         q6: &Q<T>,
         q_acc: &Q<T>,
         q_acc_next: &Q<T>,
@@ -437,12 +466,21 @@ impl<T: Real> GyroCalibration<T> {
         dt: T,
         usable: bool,
     ) -> Option<T> {
-        let ok = T::all_valid(theta) && T::all_valid(q6) && T::all_valid(force) && dt.is_valid();
+        let ok = T::all_valid(theta)
+            && T::all_valid(bias)
+            && T::all_valid(q6)
+            && T::all_valid(force)
+            && dt.is_valid();
         if !ok {
             self.window.usable = false;
             return None;
         }
-        let (learning, q_learning, predicted_body) = self.advance_learning_frame(theta, q6, q_acc);
+        if !self.referenced {
+            self.reference_bias = *bias;
+            self.referenced = true;
+        }
+        let (learning, q_learning, predicted_body) =
+            self.advance_learning_frame(theta, bias, dt, q6, q_acc);
         let f = qrot(&learning, force);
         let (mut wn, mut g) = (self.window, self.segment);
         let back = conj(&q_learning);
@@ -474,6 +512,7 @@ impl<T: Real> GyroCalibration<T> {
         }
         self.learning = learning;
         self.rate = rate;
+        self.bias = *bias;
         self.window = wn;
         self.segment = g;
         if wn.duration >= T::from_f64(WINDOW) {
@@ -483,19 +522,28 @@ impl<T: Real> GyroCalibration<T> {
         }
     }
 
-    /// The learning frame after a block of rotation `theta` ending at the 6D orientation `q6`
-    /// (`q_acc` the inclination rotation the block ran with): its rotation against the
-    /// quasi-inertial frame grows by the difference of the two corrections,
-    /// `δ = (E_applied − Ê) θ`, taken at the block's mid-point. Returns the new learning
-    /// frame (against the quasi-inertial one), the orientation in it (`learning ⊗ q_gyr`)
-    /// and the rotation the linearisation point predicts, `Ê θ`.
-    fn advance_learning_frame(&self, theta: &V<T>, q6: &Q<T>, q_acc: &Q<T>) -> (Q<T>, Q<T>, V<T>) {
+    /// The learning frame after a block of rotation `theta` (corrected by the estimator's
+    /// `bias`, duration `dt`) ending at the 6D orientation `q6` (`q_acc` the inclination
+    /// rotation the block ran with): its rotation against the quasi-inertial frame grows by the
+    /// difference of the two integrations, `δ = (E_applied − Ê) θ + (b − b_ref) dt`, taken at
+    /// the block's mid-point: the learning frame holds the bias at the segment's reference
+    /// `b_ref`, so the estimator's own changes of its bias (known) are not a drift to explain.
+    /// Returns the new learning frame (against the quasi-inertial one), the orientation in it
+    /// (`learning ⊗ q_gyr`) and the rotation the linearisation point predicts, `Ê θ`.
+    fn advance_learning_frame(
+        &self,
+        theta: &V<T>,
+        bias: &V<T>,
+        dt: T,
+        q6: &Q<T>,
+        q_acc: &Q<T>,
+    ) -> (Q<T>, Q<T>, V<T>) {
         let h = T::HALF;
         let estimate = self.linearisation_point();
         let mut delta = flat_mat_vec(&self.applied, theta);
         let predicted_body = flat_mat_vec(&estimate, theta);
         for i in 0..3 {
-            delta[i] -= predicted_body[i];
+            delta[i] += (bias[i] - self.reference_bias[i]) * dt - predicted_body[i];
         }
         let c = cross(theta, &delta);
         let delta_end = [
@@ -561,6 +609,15 @@ impl<T: Real> GyroCalibration<T> {
         let rate = self.segment_rate();
         let lever = [cross(&sensor[0], &rate), cross(&sensor[1], &rate)];
         self.segment = Segment::new(axes, sensor, self.segment_limit(), lever, true);
+        // the new segment holds the estimator's bias of now: the bias error it sees,
+        // `b − b_ref`, moves by the change of the reference
+        let to_units = T::from_f64(1.0 / BIAS_UNIT);
+        for i in 0..3 {
+            let change = self.bias[i] - self.reference_bias[i];
+            self.regression
+                .shift_parameter(BIAS + i, -change * to_units);
+        }
+        self.reference_bias = self.bias;
         let v = squared_scaled(PRIOR_OFFSET, EQUATION_SCALE);
         self.regression.restart_parameter(OFFSET, z, v);
         self.regression.restart_parameter(OFFSET + 1, z, v);
@@ -606,6 +663,11 @@ impl<T: Real> GyroCalibration<T> {
             h_x[LEVER + i] = (g.lever_now[0][i] - g.lever_start[0][i]) * to_lever;
             h_y[LEVER + i] = (g.lever_now[1][i] - g.lever_start[1][i]) * to_lever;
         }
+        // an accelerometer delayed by τ against the gyroscope reads the tilt of τ earlier: a
+        // drift α = τ R ω, whose integral is τ (Φ − Φ(start)) p₁ (p₁ = I, the trace entries)
+        let to_delay = T::from_f64(EQUATION_SCALE * DELAY_UNIT);
+        h_x[DELAY] = -(g.phi[9] + g.phi[13] + g.phi[17]) * to_delay;
+        h_y[DELAY] = (g.phi[0] + g.phi[4] + g.phi[8]) * to_delay;
         let scale = T::from_f64(EQUATION_SCALE);
         let y = [y_x * scale, y_y * scale];
         let gate = T::from_f64(CHI_SQUARE_GATE);
@@ -615,7 +677,7 @@ impl<T: Real> GyroCalibration<T> {
         let qb = squared_scaled::<T>(BIAS_PROCESS_NOISE, 1.0 / BIAS_UNIT);
         process[BIAS..LEVER].copy_from_slice(&[qb; 3]);
         let ql = squared_scaled::<T>(LEVER_PROCESS_NOISE, 1.0 / LEVER_UNIT);
-        process[LEVER..].copy_from_slice(&[ql; 3]);
+        process[LEVER..DELAY].copy_from_slice(&[ql; 3]);
         let mut next = self.regression;
         next.add_process_noise(&process);
         let distance = next.distance(&[h_x, h_y], &y, self.noise)?;
