@@ -448,11 +448,11 @@ impl<T: Real> GyroCalibration<T> {
     }
 
     /// One correction block: its rotation `theta` (rad, corrected by the estimator's gyroscope
-    /// bias `bias` (rad/s), sensor frame, no calibration applied), the estimator's 6D orientation `q6` at its end (the applied
-    /// correction included), the inclination rotation before (`q_acc`, quasi-inertial → 6D,
-    /// the one `force` was rotated with) and after the block's correction (`q_acc_next`), the
-    /// block's mean specific force `force` in the quasi-inertial frame (g), its duration `dt`
-    /// and whether it is `usable` (gate 2). Returns the chi-square distance of a window that
+    /// bias `bias` (rad/s), sensor frame, no calibration applied), the estimator's 6D
+    /// orientation `q6` at its end (the applied correction included), the inclination rotation
+    /// before (`q_acc`, quasi-inertial → 6D, the one `force` was rotated with) and after the
+    /// block's correction (`q_acc_next`), the block's mean specific force `force` in the
+    /// quasi-inertial frame (g), its duration `dt` and whether it is `usable` (gate 2). Returns the chi-square distance of a window that
     /// updated the estimate, `None` otherwise.
     #[allow(clippy::too_many_arguments)]
     pub fn learn(
