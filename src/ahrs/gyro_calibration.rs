@@ -452,8 +452,8 @@ impl<T: Real> GyroCalibration<T> {
     /// orientation `q6` at its end (the applied correction included), the inclination rotation
     /// before (`q_acc`, quasi-inertial → 6D, the one `force` was rotated with) and after the
     /// block's correction (`q_acc_next`), the block's mean specific force `force` in the
-    /// quasi-inertial frame (g), its duration `dt` and whether it is `usable` (gate 2). Returns the chi-square distance of a window that
-    /// updated the estimate, `None` otherwise.
+    /// quasi-inertial frame (g), its duration `dt` and whether it is `usable` (gate 2).
+    /// Returns the chi-square distance of a window that updated the estimate, `None` otherwise.
     #[allow(clippy::too_many_arguments)]
     pub fn learn(
         &mut self,
