@@ -91,12 +91,7 @@ impl<T: Real, const N: usize> RecursiveRegression<T, N> {
 
     /// Random-walk drift between groups: `P_ii += q_i`.
     pub fn add_process_noise(&mut self, noise: &[T; N]) {
-        for i in 0..N {
-            let p = self.covariance[i][i] + noise[i];
-            if p.is_valid() {
-                self.covariance[i][i] = p;
-            }
-        }
+        self.add_process_noise_to(0, noise);
     }
 
     /// Random-walk drift of some parameters: `P_ii += q_{i − first}` for `i` from `first` on
